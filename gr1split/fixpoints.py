@@ -1,0 +1,136 @@
+"""The fixpoints: one reachability operator, and the general GR(1) solver on it.
+
+References: Bloem, Jobstmann, Piterman, Pnueli, Sa'ar, "Synthesis of Reactive(1)
+Designs", JCSS 2012 (the GR(1) fixpoint); Dathathri and Murray, "Decomposing
+GR(1) Games with Singleton Liveness Guarantees" (the attractor games); DESIGN
+sections 2, 3 and 7 fix the exact formulas computed here.
+
+Both solvers are built on :func:`reach`,
+
+    reach(T, P) = μY. OR_i νX. T ∨ cpreT(P ∨ Y' ∨ (¬φi ∧ X'))
+
+which is
+
+- the attractor ``A(T) = μY. OR_i νX. T ∨ cpre(Y) ∨ (¬φi ∧ cpre(X))`` of
+  DESIGN section 3 with ``P = FALSE`` (``T`` stays inside the X fixpoint, as
+  the design note requires), and
+- goal j's inner fixpoint ``μY. OR_i νX. cpreT((ψj ∧ Z') ∨ Y' ∨ (¬φi ∧ X'))``
+  of the general solver (DESIGN section 7) with ``T = FALSE`` and
+  ``P = ψj ∧ Z'``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from gr1split.encode import SymbolicGame
+
+
+@dataclass
+class Rings:
+    """The rings of one reach fixpoint, for strategies (DESIGN section 4).
+
+    ``y[r]`` is Y_r (``y[0]`` is FALSE), and ``x[r][i]`` is the set X[r][i]
+    whose union over i is ``y[r]`` (``x[0]`` is empty).
+    """
+
+    y: list = field(default_factory=list)
+    x: list[list] = field(default_factory=list)
+
+
+@dataclass
+class Reach:
+    """The result of :func:`reach`: the set, its rings, and the work done."""
+
+    value: object
+    rings: Rings | None
+    iterations: int  # cpreT evaluations
+    stopped_early: bool
+
+
+def reach(game: SymbolicGame, target, step, *, keep_rings: bool = False,
+          stop: Callable[[object], bool] | None = None,
+          on_ring: Callable[[int], None] | None = None) -> Reach:
+    """reach(T, P) = μY. OR_i νX. T ∨ cpreT(P ∨ Y' ∨ (¬φi ∧ X')).
+
+    ``target`` is T (current-state set), ``step`` is P (a transition
+    predicate). ``stop(y)``, when given, is asked after every ring; when it
+    answers True the iteration ends there (the early exit of DESIGN section 3):
+    the value returned is then the last ring, a subset of the fixpoint.
+    """
+    bdd = game.bdd
+    y = bdd.false
+    rings = Rings([y], [[]]) if keep_rings else None
+    iterations = 0
+    while True:
+        yold = y
+        good = step | game.prime(y)
+        y = bdd.false
+        xs = []
+        for assumption in game.env_prog:
+            x = bdd.true
+            while True:
+                xold = x
+                x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
+                iterations += 1
+                if x == xold:
+                    break
+            xs.append(x)
+            y = y | x
+        if y == yold:
+            return Reach(y, rings, iterations, False)
+        if rings is not None:
+            rings.y.append(y)
+            rings.x.append(xs)
+        if on_ring is not None:
+            on_ring(len(rings.y) - 1 if rings else iterations)
+        if stop is not None and stop(y):
+            return Reach(y, rings, iterations, True)
+
+
+@dataclass
+class GR1Result:
+    """The general solver's answer."""
+
+    realizable: bool
+    winning: object | None  # W, when computed to the end
+    iterations: int  # cpreT evaluations over all fixpoints
+    z_iterations: int
+    rings: list[Rings] | None = None  # per guarantee j, at Z = W (for strategies)
+
+
+def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
+              keep_rings: bool = False) -> GR1Result:
+    """W = νZ. AND_j μY. OR_i νX. cpreT((ψj ∧ Z') ∨ Y' ∨ (¬φi ∧ X')), then the init test.
+
+    Z shrinks from TRUE and every Z contains W, so as soon as a Z fails the
+    initial-condition test the spec is unrealizable and the iteration stops
+    (unless ``need_winning``). Z is narrowed after each goal's Y fixpoint
+    (``Z := Z ∧ Y_j``), which reaches the same greatest fixpoint sooner.
+    With ``keep_rings`` the rings of each goal at Z = W are returned too.
+    """
+    bdd = game.bdd
+    z = bdd.true
+    iterations = 0
+    z_iterations = 0
+    while True:
+        zold = z
+        z_iterations += 1
+        for goal in game.sys_prog:
+            result = reach(game, bdd.false, goal & game.prime(z))
+            iterations += result.iterations
+            z = z & result.value
+            if not need_winning and not keep_rings and not game.initially_winning(z, init):
+                return GR1Result(False, None, iterations, z_iterations)
+        if z == zold:
+            break
+    realizable = game.initially_winning(z, init)
+    rings = None
+    if keep_rings and realizable:
+        rings = []
+        for goal in game.sys_prog:
+            result = reach(game, bdd.false, goal & game.prime(z), keep_rings=True)
+            iterations += result.iterations
+            rings.append(result.rings)
+    return GR1Result(realizable, z, iterations, z_iterations, rings)

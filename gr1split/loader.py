@@ -1,0 +1,76 @@
+"""Load a spec from a file, standard input or a string, in either format."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from gr1split.errors import Location, SpecError
+from gr1split.spec import Spec
+
+FORMATS = ("yaml", "slugs")
+_EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".structuredslugs": "slugs"}
+
+
+def format_of(path: str) -> str:
+    """The spec format named by a file's extension."""
+    fmt = _EXTENSIONS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise SpecError(
+            f"cannot tell the spec format from the name {path!r}: use .yaml, .yml or "
+            ".structuredslugs, or --spec-format yaml|slugs",
+            Location(path, 1, 1),
+        )
+    return fmt
+
+
+def decode(data: bytes, source: str) -> str:
+    """UTF-8 text of a spec; a byte that is not UTF-8 is an input error at its place."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start].decode("utf-8", errors="replace")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        raise SpecError(
+            f"the file is not UTF-8 text (byte 0x{data[exc.start]:02x})",
+            Location(source, line, column),
+        ) from None
+    if "\x00" in text:
+        before = text[: text.index("\x00")]
+        raise SpecError(
+            "the file holds a NUL byte: it is not a text spec",
+            Location(source, before.count("\n") + 1, len(before) - before.rfind("\n")),
+        )
+    return text.removeprefix("\ufeff")
+
+
+def parse_spec(text: str, spec_format: str, source: str = "<string>") -> Spec:
+    """Parse spec text in the given format (``"yaml"`` or ``"slugs"``)."""
+    if spec_format == "yaml":
+        from gr1split.reader_yaml import read_yaml
+
+        return read_yaml(text, source)
+    if spec_format == "slugs":
+        from gr1split.reader_slugs import read_slugs
+
+        return read_slugs(text, source)
+    raise ValueError(f"unknown spec format {spec_format!r}; expected one of {FORMATS}")
+
+
+def load_spec(path: str | Path, spec_format: str | None = None) -> Spec:
+    """Read a spec file (``"-"``: standard input, which needs ``spec_format``)."""
+    path = str(path)
+    if path == "-":
+        if spec_format is None:
+            raise SpecError(
+                "reading a spec from standard input needs --spec-format yaml|slugs",
+                Location("<stdin>", 1, 1),
+            )
+        return parse_spec(decode(sys.stdin.buffer.read(), "<stdin>"), spec_format, "<stdin>")
+    fmt = spec_format or format_of(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise SpecError(f"cannot read the spec: {exc.strerror}", Location(path, 1, 1)) from None
+    return parse_spec(decode(data, path), fmt, path)

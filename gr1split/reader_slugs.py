@@ -1,0 +1,118 @@
+"""Read structured slugs (``.structuredslugs``, DESIGN section 6) into a :class:`Spec`.
+
+Sections ``[INPUT]`` ``[OUTPUT]`` declare variables (``name`` or
+``name:lo...hi``); ``[ENV_INIT]`` ``[SYS_INIT]`` ``[ENV_TRANS]``
+``[SYS_TRANS]`` ``[ENV_LIVENESS]`` ``[SYS_LIVENESS]`` hold one formula a line,
+and a section may appear more than once. ``#`` starts a comment.
+
+Like slugs' own compiler, a line that is a well-formed formula in slugs'
+internal Polish notation over Boolean variables (``| ! a b'``: operators
+``| & !``, constants ``1 0``) is read as such; every other line is infix.
+"""
+
+from __future__ import annotations
+
+import re
+
+from gr1split.errors import Location, SpecError, SpecWarning
+from gr1split.formula import Binary, Const, Formula, Name, Node, Unary, parse
+from gr1split.spec import Spec, Variable, build_spec, make_variable
+
+_SECTIONS = {
+    "[INPUT]": "env",
+    "[OUTPUT]": "sys",
+    "[ENV_INIT]": "env_init",
+    "[SYS_INIT]": "sys_init",
+    "[ENV_TRANS]": "env_safety",
+    "[SYS_TRANS]": "sys_safety",
+    "[ENV_LIVENESS]": "env_prog",
+    "[SYS_LIVENESS]": "sys_prog",
+}
+_DECLARATION = re.compile(r"^([^:\s]+)\s*(?::\s*(-?\d+)\s*\.\.\.\s*(-?\d+))?$")
+
+
+def read_slugs(text: str, source: str) -> Spec:
+    """Parse structured slugs text; ``source`` names the file in messages."""
+    lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in _SECTIONS.values()}
+    current = None
+    for number, raw in enumerate(text.splitlines(), start=1):
+        content = raw.split("#", 1)[0]
+        stripped = content.strip()
+        if not stripped:
+            continue
+        where = Location(source, number, len(content) - len(content.lstrip()) + 1)
+        if stripped.startswith("["):
+            header = stripped.upper()
+            if header not in _SECTIONS:
+                raise SpecError(
+                    f"unknown section {stripped}; the sections are {', '.join(_SECTIONS)}",
+                    where,
+                    raw,
+                )
+            current = _SECTIONS[header]
+            continue
+        if current is None:
+            raise SpecError("text before the first section header (e.g. [INPUT])", where, raw)
+        lines[current].append((stripped, where))
+
+    variables: list[Variable] = []
+    declared: dict[str, Variable] = {}
+    for owner in ("env", "sys"):
+        for line, where in lines[owner]:
+            match = _DECLARATION.match(line)
+            if not match:
+                raise SpecError(
+                    "a variable line is 'name' (Boolean) or 'name:lo...hi'", where, line
+                )
+            name, lo, hi = match.group(1), match.group(2), match.group(3)
+            bounds = (None, None) if lo is None else (int(lo), int(hi))
+            variable = make_variable(name, owner, *bounds, where, declared)
+            declared[name] = variable
+            variables.append(variable)
+
+    booleans = {v.name for v in variables if v.is_bool}
+    warnings: list[SpecWarning] = []
+    sections: dict[str, list[Formula]] = {}
+    for section in ("env_init", "sys_init", "env_safety", "sys_safety", "env_prog", "sys_prog"):
+        formulas = []
+        for line, where in lines[section]:
+            polish = _polish(line, where, booleans)
+            if polish is not None:
+                formulas.append(Formula(line, where, polish))
+                continue
+            formula, found = parse(line, where)
+            warnings.extend(found)
+            formulas.append(formula)
+        sections[section] = formulas
+    return build_spec(source, variables, sections, warnings)
+
+
+def _polish(line: str, where: Location, booleans: set[str]) -> Node | None:
+    """The tree of a Polish-notation line, or None when the line is not one.
+
+    Read right to left with a stack, as slugs checks it: a line is Polish when
+    every token is an operator, a constant or a (primed) Boolean variable and
+    exactly one formula is left on the stack.
+    """
+    tokens = []
+    for match in re.finditer(r"\S+", line):
+        tokens.append((match.group(0), where.shifted(match.start())))
+    stack: list[Node] = []
+    for token, place in reversed(tokens):
+        if token in ("|", "&"):
+            if len(stack) < 2:
+                return None
+            left, right = stack.pop(), stack.pop()
+            stack.append(Binary(token, left, right, place))
+        elif token == "!":
+            if not stack:
+                return None
+            stack.append(Unary("!", stack.pop(), place))
+        elif token in ("0", "1"):
+            stack.append(Const(token == "1", place))
+        else:
+            name = token[:-1] if token.endswith("'") else token
+            if name not in booleans:
+                return None
+            stack.append(Name(name, token.endswith("'"), place))
+    return stack[0] if len(stack) == 1 else None
