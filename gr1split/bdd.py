@@ -13,6 +13,7 @@ The fallback is never silent: :func:`make_manager` reports it through the
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -52,7 +53,9 @@ class Manager:
     def node_count(self) -> int:
         """Live nodes in the manager."""
         if self.backend == "cudd":
-            return int(self.bdd.statistics()["n_nodes"])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # dd warns about a unit change in "mem"
+                return int(self.bdd.statistics()["n_nodes"])
         return len(self.bdd)
 
     def set_reordering(self, enabled: bool) -> None:

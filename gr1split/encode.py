@@ -64,6 +64,7 @@ class SymbolicGame:
         self.spec = spec
         self.manager = manager or make_manager()
         self.bdd = self.manager.bdd
+        self.manager.set_reordering(reorder)
         self.bits: dict[str, list[str]] = {}
         for variable in spec.variables.values():
             names = [bit_name(variable, i) for i in range(bit_count(variable))]
@@ -92,6 +93,7 @@ class SymbolicGame:
         self.env_prog = [self.formula(f.tree) for f in spec.env_prog] or [true]
         self.sys_prog = [self.formula(f.tree) for f in spec.sys_prog] or [true]
         self.env_blocked = ~self.env_trans
+        self.transition_assumptions = any(self.uses_next(u) for u in self.env_prog)
         self.manager.set_reordering(reorder)
 
     # -- building -----------------------------------------------------------

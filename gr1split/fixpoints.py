@@ -7,16 +7,15 @@ sections 2, 3 and 7 fix the exact formulas computed here.
 
 Both solvers are built on :func:`reach`,
 
-    reach(T, P) = μY. OR_i νX. T ∨ cpreT(P ∨ Y' ∨ (¬φi ∧ X'))
+    reach(T, ψ, Z) = μY. OR_i νX. T ∨ cpreT((ψ ∧ Z') ∨ Y' ∨ (¬φi ∧ X'))
 
 which is
 
 - the attractor ``A(T) = μY. OR_i νX. T ∨ cpre(Y) ∨ (¬φi ∧ cpre(X))`` of
-  DESIGN section 3 with ``P = FALSE`` (``T`` stays inside the X fixpoint, as
-  the design note requires), and
+  DESIGN section 3 with no ψ (``T`` stays inside the X fixpoint, as the
+  design note requires), and
 - goal j's inner fixpoint ``μY. OR_i νX. cpreT((ψj ∧ Z') ∨ Y' ∨ (¬φi ∧ X'))``
-  of the general solver (DESIGN section 7) with ``T = FALSE`` and
-  ``P = ψj ∧ Z'``.
+  of the general solver (DESIGN section 7) with ``T = FALSE``.
 """
 
 from __future__ import annotations
@@ -49,30 +48,50 @@ class Reach:
     stopped_early: bool
 
 
-def reach(game: SymbolicGame, target, step, *, keep_rings: bool = False,
+def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = False,
           stop: Callable[[object], bool] | None = None,
           on_ring: Callable[[int], None] | None = None) -> Reach:
-    """reach(T, P) = μY. OR_i νX. T ∨ cpreT(P ∨ Y' ∨ (¬φi ∧ X')).
+    """reach(T, ψ, Z) = μY. OR_i νX. T ∨ cpreT((ψ ∧ Z') ∨ Y' ∨ (¬φi ∧ X')).
 
-    ``target`` is T (current-state set), ``step`` is P (a transition
-    predicate). ``stop(y)``, when given, is asked after every ring; when it
-    answers True the iteration ends there (the early exit of DESIGN section 3):
-    the value returned is then the last ring, a subset of the fixpoint.
+    ``target`` is T (a set of states); ``goal`` ψ (a state or transition
+    predicate) and ``z`` Z are both given or both None (then ψ ∧ Z' is FALSE).
+    When ψ and every assumption φi are state predicates, the same Y comes out
+    of DESIGN section 2's cheaper form, with one cpre of X alone an iteration,
+
+        μY. OR_i νX. T ∨ (ψ ∧ cpre(Z)) ∨ cpre(Y) ∨ (¬φi ∧ cpre(X)),
+
+    and that is the form used then. (With a transition predicate the system
+    must be free to mix, input by input, a goal step with a step into Y or X,
+    so those games keep the cpreT form.)
+
+    ``stop(y)``, when given, is asked after every ring; when it answers True
+    the iteration ends there (the early exit of DESIGN section 3): the value
+    returned is then the last ring, a subset of the fixpoint.
     """
     bdd = game.bdd
+    step = bdd.false if goal is None else goal & game.prime(z)
+    separated = not game.transition_assumptions and (goal is None or not game.uses_next(goal))
+    if separated:
+        base = target if goal is None else target | (goal & game.cpre(z))
     y = bdd.false
     rings = Rings([y], [[]]) if keep_rings else None
     iterations = 0
     while True:
         yold = y
-        good = step | game.prime(y)
+        if separated:
+            unless = base | game.cpre(y)
+        else:
+            good = step | game.prime(y)
         y = bdd.false
         xs = []
         for assumption in game.env_prog:
             x = bdd.true
             while True:
                 xold = x
-                x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
+                if separated:
+                    x = unless | (~assumption & game.cpre(x))
+                else:
+                    x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
                 iterations += 1
                 if x == xold:
                     break
@@ -118,7 +137,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
         zold = z
         z_iterations += 1
         for goal in game.sys_prog:
-            result = reach(game, bdd.false, goal & game.prime(z))
+            result = reach(game, bdd.false, goal, z)
             iterations += result.iterations
             z = z & result.value
             if not need_winning and not keep_rings and not game.initially_winning(z, init):
@@ -130,7 +149,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
     if keep_rings and realizable:
         rings = []
         for goal in game.sys_prog:
-            result = reach(game, bdd.false, goal & game.prime(z), keep_rings=True)
+            result = reach(game, bdd.false, goal, z, keep_rings=True)
             iterations += result.iterations
             rings.append(result.rings)
     return GR1Result(realizable, z, iterations, z_iterations, rings)

@@ -1,0 +1,185 @@
+"""The ``gr1split`` command line: a thin layer over the library API.
+
+Exit status: 0 realizable (or a check that holds), 1 unrealizable (or a check
+that fails), 2 bad input or usage, 3 anything else that stopped the run, 130
+interrupted. The answer goes to standard output; progress, timings, warnings
+and errors go to standard error.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+
+import click
+
+from gr1split import __version__
+from gr1split.errors import RunError, SpecError
+
+EXIT_INPUT = 2
+EXIT_RUN = 3
+EXIT_INTERRUPTED = 130
+
+
+class Reporter:
+    """Messages to standard error: silenced by ``-q``, detailed by ``-v``."""
+
+    def __init__(self, quiet: bool, verbose: bool):
+        self.quiet = quiet
+        self.verbose = verbose and not quiet
+        self._console = None
+
+    @property
+    def console(self):
+        if self._console is None:
+            from rich.console import Console
+
+            self._console = Console(stderr=True, highlight=False)
+        return self._console
+
+    def info(self, text: str) -> None:
+        if not self.quiet:
+            self.console.print(text, markup=False)
+
+    def detail(self, text: str) -> None:
+        if self.verbose:
+            self.console.print(text, markup=False)
+
+
+def guarded(command):
+    """Turn the library's exceptions into messages and exit codes, never tracebacks."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except SpecError as exc:
+            click.echo(str(exc), err=True)
+            sys.exit(EXIT_INPUT)
+        except (RunError, MemoryError) as exc:
+            click.echo(f"gr1split: error: {exc or 'out of memory'}", err=True)
+            sys.exit(EXIT_RUN)
+        except KeyboardInterrupt:
+            click.echo("gr1split: interrupted", err=True)
+            sys.exit(EXIT_INTERRUPTED)
+
+    return wrapper
+
+
+def spec_options(command):
+    """SPEC and --spec-format, shared by every command that reads a spec."""
+    command = click.option(
+        "--spec-format",
+        type=click.Choice(["yaml", "slugs"]),
+        default=None,
+        help="Format of SPEC (default: from the extension; needed for '-').",
+    )(command)
+    return click.argument("spec", metavar="SPEC", type=click.Path(allow_dash=True))(command)
+
+
+def solver_options(command):
+    """The options that choose how the game is solved."""
+    options = [
+        click.option(
+            "--method",
+            type=click.Choice(["auto", "monolithic", "decompose"]),
+            default="auto",
+            show_default=True,
+            help="auto: decompose when every guarantee is a singleton, else monolithic.",
+        ),
+        click.option(
+            "--init",
+            type=click.Choice(["forall-exists", "all"]),
+            default="forall-exists",
+            show_default=True,
+            help="forall-exists: for every initial input some initial output wins; "
+            "all: every initial state must win.",
+        ),
+        click.option(
+            "--jobs",
+            "-j",
+            type=click.IntRange(min=1),
+            default=None,
+            help="Worker processes for the decomposed games "
+            "(default: $GR1SPLIT_JOBS, else the CPU count).",
+        ),
+        click.option(
+            "--bdd",
+            type=click.Choice(["cudd", "autoref"]),
+            default=None,
+            help="BDD backend (default: cudd, falling back to autoref).",
+        ),
+        click.option(
+            "--reorder/--no-reorder",
+            default=True,
+            show_default=True,
+            help="Dynamic variable reordering in the BDD manager.",
+        ),
+        click.option("-q", "--quiet", is_flag=True, help="No progress or timings on stderr."),
+        click.option("-v", "--verbose", is_flag=True, help="Per-guarantee and per-game detail."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", prog_name="gr1split")
+def main():
+    """GR(1) synthesis for reactive specs, with the singleton decomposition.
+
+    \b
+    Examples:
+      gr1split check specs/grid_5x5_n2.yaml
+      gr1split check --json --jobs 2 specs/grid_14x14_n6.yaml
+    """
+
+
+@main.command()
+@spec_options
+@solver_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
+@guarded
+def check(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, as_json):
+    """Decide whether SPEC is realizable.
+
+    Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
+
+    \b
+    Example:
+      gr1split check --init all specs/grid_8x8_n4.structuredslugs
+    """
+    from gr1split import loader, solve
+
+    report = Reporter(quiet, verbose)
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    result = solve.check(parsed, method=method, init=init, jobs=jobs, bdd=bdd, reorder=reorder)
+    for note in result.notes:
+        report.info(f"note: {note}")
+    for goal in result.decomposition.goals:
+        if goal.states is None:
+            kind = "transition goal"
+        elif goal.singleton:
+            kind = "singleton" + (f" (same state as {goal.same_as + 1})"
+                                  if goal.same_as is not None else "")
+        else:
+            kind = f"{goal.states} states"
+        report.detail(f"guarantee {goal.index + 1}: {kind}: {goal.text}")
+    for game in result.games:
+        report.detail(
+            f"game {game['game']}: {'won' if game['won'] else 'lost'} in "
+            f"{game['seconds']:.3f} s, {game['iterations']} iterations"
+        )
+    report.info(
+        f"{result.method}: {'realizable' if result.realizable else 'unrealizable'} in "
+        f"{result.seconds:.3f} s (encode {result.encode_seconds:.3f} s, "
+        f"solve {result.solve_seconds:.3f} s, {result.bdd_nodes} BDD nodes)"
+    )
+    if as_json:
+        click.echo(json.dumps(result.to_json()))
+    else:
+        click.echo("realizable" if result.realizable else "unrealizable")
+    sys.exit(0 if result.realizable else 1)

@@ -1,0 +1,84 @@
+"""Running the n+1 games of the decomposition, in a process pool or in-process.
+
+The pool is joblib's ``multiprocessing`` backend with the ``fork`` start
+method: the parent encodes the spec once, stores the :class:`SymbolicGame` in
+this module's table of built games, and only then starts the workers, which
+inherit it copy-on-write. A task is a few bytes (which game, the init mode)
+and so is its answer (verdicts, seconds, iterations).
+
+Scheduling (DESIGN section 3): the n chain games run first, in parallel. The
+blocking game is needed only when some chain game fails; the first failure
+sets a cancel flag that the other chain games read after every ring (``W = B``
+whatever they would find), and the blocking game then runs alone.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from dataclasses import dataclass, field
+
+from gr1split.decompose import GameResult, GameSpec, play
+from gr1split.encode import SymbolicGame
+
+# Games built in this process, by key, with the cancel flag of their run;
+# forked workers inherit the table.
+_BUILT: dict[int, tuple[SymbolicGame, list, object]] = {}
+
+
+def default_jobs() -> int:
+    """Worker count: ``GR1SPLIT_JOBS``, else the CPU count."""
+    value = os.environ.get("GR1SPLIT_JOBS", "")
+    if value.isdigit() and int(value) > 0:
+        return int(value)
+    return os.cpu_count() or 1
+
+
+def _run(key: int, which: GameSpec) -> GameResult:
+    """The worker's task: play one game of a game built before the fork."""
+    game, states, cancel = _BUILT[key]
+    result = play(game, states, which, cancelled=cancel.is_set)
+    if not result.won and not result.cancelled:
+        cancel.set()
+    return result
+
+
+@dataclass
+class DecomposedRun:
+    """All games played for one verdict."""
+
+    realizable: bool
+    chain_holds: bool
+    results: list[GameResult] = field(default_factory=list)
+
+
+def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int) -> DecomposedRun:
+    """Decide realizability by the n+1 games, with ``jobs`` worker processes."""
+    chain = [GameSpec(t, init) for t in range(len(states))]
+    if jobs <= 1 or len(chain) == 1:
+        results = []
+        for which in chain:
+            results.append(play(game, states, which))
+            if not results[-1].won:
+                break
+    else:
+        results = _in_pool(game, states, chain, min(jobs, len(chain)))
+    if any(not r.won and not r.cancelled for r in results):
+        blocking = play(game, states, GameSpec(None, init))
+        return DecomposedRun(blocking.won, False, results + [blocking])
+    first = next(r for r in results if r.game.target == 0)
+    return DecomposedRun(bool(first.init_covered), True, results)
+
+
+def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec],
+             jobs: int) -> list[GameResult]:
+    from joblib import Parallel, delayed, parallel_config
+
+    context = multiprocessing.get_context("fork")
+    key = id(game)
+    _BUILT[key] = (game, states, context.Event())
+    try:
+        with parallel_config(backend="multiprocessing", context=context):
+            return Parallel(n_jobs=jobs)(delayed(_run)(key, which) for which in chain)
+    finally:
+        del _BUILT[key]

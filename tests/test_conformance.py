@@ -1,0 +1,23 @@
+"""Every conformance spec (but slow/) gives the verdict slugs, gr1c and omega agree on."""
+
+from __future__ import annotations
+
+import pytest
+
+import gr1split
+from tests.conftest import CONFORMANCE, conformance_rows
+
+ROWS = conformance_rows()
+
+
+@pytest.mark.parametrize("method", ["monolithic", "auto"])
+@pytest.mark.parametrize(("name", "init", "verdict"), ROWS, ids=[f"{r[0]}[{r[1]}]" for r in ROWS])
+def test_verdict(name, init, verdict, method):
+    spec = gr1split.load_spec(CONFORMANCE / name)
+    result = gr1split.check(spec, method=method, init=init, jobs=1)
+    assert ("realizable" if result.realizable else "unrealizable") == verdict
+
+
+def test_suite_is_there():
+    # A missing ../shared must fail loudly, not pass with no rows.
+    assert len(ROWS) >= 60
