@@ -49,7 +49,7 @@ class Reach:
 
 
 def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = False,
-          stop: Callable[[object], bool] | None = None,
+          bound: Rings | None = None, stop: Callable[[object], bool] | None = None,
           on_ring: Callable[[int], None] | None = None) -> Reach:
     """reach(T, ψ, Z) = μY. OR_i νX. T ∨ cpreT((ψ ∧ Z') ∨ Y' ∨ (¬φi ∧ X')).
 
@@ -64,6 +64,13 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
     must be free to mix, input by input, a goal step with a step into Y or X,
     so those games keep the cpreT form.)
 
+    ``bound``, when given, holds the rings of the same fixpoint computed for
+    a larger Z (the general solver's previous Z iteration). Every set here is
+    monotone in Z, so X[r][i] lies inside the bound's X[r][i] (inside its last
+    Y past its last ring): each νX starts from that bound U instead of TRUE,
+    as νX. U ∧ F(X), which has the same value since νX. F(X) ⊆ U. And a ring
+    equal to the bound's last Y is already the fixpoint.
+
     ``stop(y)``, when given, is asked after every ring; when it answers True
     the iteration ends there (the early exit of DESIGN section 3): the value
     returned is then the last ring, a subset of the fixpoint.
@@ -74,7 +81,7 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
     if separated:
         base = target if goal is None else target | (goal & game.cpre(z))
     y = bdd.false
-    rings = Rings([y], [[]]) if keep_rings else None
+    rings = Rings([y], [[]]) if keep_rings or bound is not None else None
     iterations = 0
     while True:
         yold = y
@@ -84,14 +91,16 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
             good = step | game.prime(y)
         y = bdd.false
         xs = []
-        for assumption in game.env_prog:
-            x = bdd.true
+        for i, assumption in enumerate(game.env_prog):
+            upper = _upper_bound(bound, len(rings.y), i) if bound is not None else bdd.true
+            x = upper
             while True:
                 xold = x
                 if separated:
                     x = unless | (~assumption & game.cpre(x))
                 else:
                     x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
+                x = x & upper
                 iterations += 1
                 if x == xold:
                     break
@@ -102,10 +111,19 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
         if rings is not None:
             rings.y.append(y)
             rings.x.append(xs)
+        if bound is not None and y == bound.y[-1]:
+            return Reach(y, rings, iterations, False)
         if on_ring is not None:
             on_ring(len(rings.y) - 1 if rings else iterations)
         if stop is not None and stop(y):
             return Reach(y, rings, iterations, True)
+
+
+def _upper_bound(bound: Rings, r: int, i: int):
+    """A superset of X[r][i] from the rings of a larger Z."""
+    if r < len(bound.x):
+        return bound.x[r][i]
+    return bound.y[-1]
 
 
 @dataclass
@@ -125,31 +143,29 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
 
     Z shrinks from TRUE and every Z contains W, so as soon as a Z fails the
     initial-condition test the spec is unrealizable and the iteration stops
-    (unless ``need_winning``). Z is narrowed after each goal's Y fixpoint
-    (``Z := Z ∧ Y_j``), which reaches the same greatest fixpoint sooner.
-    With ``keep_rings`` the rings of each goal at Z = W are returned too.
+    (unless ``need_winning`` or ``keep_rings``). Z is narrowed after each
+    goal's Y fixpoint (``Z := Z ∧ Y_j``), which reaches the same greatest
+    fixpoint sooner, and each goal's fixpoint starts from the bounds its rings
+    gave in the previous Z iteration (see :func:`reach`). In the last
+    iteration Z is W throughout, so its rings are the strategy's.
     """
     bdd = game.bdd
     z = bdd.true
     iterations = 0
     z_iterations = 0
+    previous: list[Rings | None] = [None] * len(game.sys_prog)
     while True:
         zold = z
         z_iterations += 1
-        for goal in game.sys_prog:
-            result = reach(game, bdd.false, goal, z)
+        for j, goal in enumerate(game.sys_prog):
+            result = reach(game, bdd.false, goal, z, keep_rings=True, bound=previous[j])
             iterations += result.iterations
+            previous[j] = result.rings
             z = z & result.value
             if not need_winning and not keep_rings and not game.initially_winning(z, init):
                 return GR1Result(False, None, iterations, z_iterations)
         if z == zold:
             break
     realizable = game.initially_winning(z, init)
-    rings = None
-    if keep_rings and realizable:
-        rings = []
-        for goal in game.sys_prog:
-            result = reach(game, bdd.false, goal, z, keep_rings=True)
-            iterations += result.iterations
-            rings.append(result.rings)
+    rings = previous if keep_rings and realizable else None
     return GR1Result(realizable, z, iterations, z_iterations, rings)

@@ -12,6 +12,7 @@ plain strings. :mod:`gr1split.spec` resolves names and checks types.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Union
 
@@ -57,12 +58,16 @@ _LEVELS = [("<->",), ("->",), ("^",), ("|",), ("&",), COMPARISONS, ARITHMETIC]
 
 TEMPORAL_WORDS = ("X", "G", "F", "U", "W", "R", "next", "always", "eventually")
 
+# Maps an offset in a formula's text to its place in the file.
+Locator = Callable[[int], Location]
+
 
 @dataclass(frozen=True)
 class Token:
     kind: str  # "name", "number", "keyword" (TRUE/FALSE), "op", "end"
     text: str  # the canonical operator for "op", else the source spelling
     offset: int  # index in the formula text
+    spelling: str  # the token as written
 
 
 @dataclass(frozen=True)
@@ -111,17 +116,20 @@ class Formula:
     tree: Node
 
 
-def _location(text: str, start: Location, offset: int) -> Location:
-    """The file location of character ``offset`` of a formula starting at ``start``."""
-    before = text[:offset]
-    newlines = before.count("\n")
-    if newlines == 0:
-        return start.shifted(offset)
-    column = offset - before.rfind("\n")
-    return Location(start.source, start.line + newlines, column)
+def text_locator(text: str, start: Location) -> Locator:
+    """The locator of a formula written verbatim in the file from ``start`` on."""
+
+    def locate(offset: int) -> Location:
+        before = text[:offset]
+        newlines = before.count("\n")
+        if newlines == 0:
+            return start.shifted(offset)
+        return Location(start.source, start.line + newlines, offset - before.rfind("\n"))
+
+    return locate
 
 
-def tokenize(text: str, start: Location) -> list[Token]:
+def tokenize(text: str, locate: Locator) -> list[Token]:
     """Split a formula into tokens; an unknown character is an input error."""
     tokens = []
     i = 0
@@ -136,7 +144,7 @@ def tokenize(text: str, start: Location) -> list[Token]:
                 j += 1
             word = text[i:j]
             kind = "keyword" if word in ("TRUE", "FALSE") else "name"
-            tokens.append(Token(kind, word, i))
+            tokens.append(Token(kind, word, i, word))
             i = j
             continue
         if ch.isdigit():
@@ -145,38 +153,40 @@ def tokenize(text: str, start: Location) -> list[Token]:
                 j += 1
             if j < len(text) and (text[j].isalpha() or text[j] == "_"):
                 raise SpecError(
-                    f"a name may not start with a digit: {text[i:j + 1]!r}",
-                    _location(text, start, i),
-                    text,
+                    f"a name may not start with a digit: {text[i:j + 1]!r}", locate(i), text
                 )
-            tokens.append(Token("number", text[i:j], i))
+            tokens.append(Token("number", text[i:j], i, text[i:j]))
             i = j
             continue
         for spelling, op in _OPERATORS:
             if text.startswith(spelling, i):
-                tokens.append(Token("op", op, i))
+                tokens.append(Token("op", op, i, spelling))
                 i += len(spelling)
                 break
         else:
-            raise SpecError(
-                f"unexpected character {ch!r} in formula", _location(text, start, i), text
-            )
-    tokens.append(Token("end", "", len(text)))
+            raise SpecError(f"unexpected character {ch!r} in formula", locate(i), text)
+    tokens.append(Token("end", "", len(text), ""))
     return tokens
+
+
+_TEMPORAL_HINT = (
+    "temporal operator {op!r} is not allowed inside a formula: the section says "
+    "what is temporal (safety formulas hold always, liveness formulas infinitely often)"
+)
 
 
 class _Parser:
     """Recursive descent over the precedence levels of :data:`_LEVELS`."""
 
-    def __init__(self, text: str, start: Location):
+    def __init__(self, text: str, locate: Locator):
         self.text = text
-        self.start = start
-        self.tokens = tokenize(text, start)
+        self.locate = locate
+        self.tokens = tokenize(text, locate)
         self.pos = 0
         self.warnings: list[SpecWarning] = []
 
     def where(self, token: Token) -> Location:
-        return _location(self.text, self.start, token.offset)
+        return self.locate(token.offset)
 
     def peek(self) -> Token:
         return self.tokens[self.pos]
@@ -186,6 +196,10 @@ class _Parser:
         self.pos += 1
         return token
 
+    def at_op(self, op: str) -> bool:
+        token = self.peek()
+        return token.kind == "op" and token.text == op
+
     def fail(self, message: str, token: Token) -> SpecError:
         return SpecError(message, self.where(token), self.text)
 
@@ -194,14 +208,26 @@ class _Parser:
             raise self.fail("empty formula", self.peek())
         tree = self.binary(0)
         token = self.peek()
-        if token.kind != "end":
-            raise self.fail(f"unexpected {self.describe(token)}", token)
-        return tree
-
-    def describe(self, token: Token) -> str:
         if token.kind == "end":
-            return "end of formula"
-        return repr(self.text[token.offset:].split()[0] if token.kind == "op" else token.text)
+            return tree
+        if token.kind == "op" and token.text == ")":
+            raise self.fail("unbalanced ')': there is no '(' for it to close", token)
+        if token.kind == "op" and token.text == "<>":
+            raise self.fail(
+                "unexpected '<>': for 'not equal' write '!='; "
+                + _TEMPORAL_HINT.format(op="<>"),
+                token,
+            )
+        if token.kind == "name" and token.text in TEMPORAL_WORDS:
+            raise self.fail(_TEMPORAL_HINT.format(op=token.text), token)
+        raise self.fail(
+            f"expected an operator or the end of the formula, found {self.describe(token)}",
+            token,
+        )
+
+    @staticmethod
+    def describe(token: Token) -> str:
+        return "the end of the formula" if token.kind == "end" else repr(token.spelling)
 
     def binary(self, level: int) -> Node:
         if level == len(_LEVELS):
@@ -211,7 +237,7 @@ class _Parser:
         chained = 0
         while self.peek().kind == "op" and self.peek().text in ops:
             token = self.advance()
-            right = self.binary(level + 1)
+            right = self.operand(level + 1, token)
             left = Binary(token.text, left, right, self.where(token))
             chained += 1
             if token.text == "->" and chained == 2:
@@ -224,11 +250,20 @@ class _Parser:
                 )
         return left
 
+    def operand(self, level: int, operator: Token) -> Node:
+        """The right operand of a binary operator; none at all is a trailing operator."""
+        if self.peek().kind == "end":
+            raise self.fail(
+                f"the formula ends after {operator.spelling!r}: it needs a right operand",
+                self.peek(),
+            )
+        return self.binary(level)
+
     def unary(self) -> Node:
         token = self.peek()
         if token.kind == "op" and token.text in ("!", "-"):
             self.advance()
-            return Unary(token.text, self.unary(), self.where(token))
+            return Unary(token.text, self.operand(len(_LEVELS), token), self.where(token))
         return self.primary()
 
     def primary(self) -> Node:
@@ -238,38 +273,50 @@ class _Parser:
         if token.kind == "number":
             return Num(int(token.text), self.where(token))
         if token.kind == "name":
-            primed = self.peek().kind == "op" and self.peek().text == "'"
+            following = self.peek()
+            if token.text in TEMPORAL_WORDS and (
+                following.kind in ("name", "number", "keyword")
+                or (following.kind == "op" and following.text in ("(", "!"))
+            ):
+                raise self.fail(_TEMPORAL_HINT.format(op=token.text), token)
+            primed = self.at_op("'")
             if primed:
                 self.advance()
-                if self.peek().kind == "op" and self.peek().text == "'":
+                if self.at_op("'"):
                     raise self.fail("a variable can be primed only once", self.peek())
             return Name(token.text, primed, self.where(token))
         if token.kind == "op" and token.text == "(":
+            if self.at_op(")"):
+                raise self.fail("empty parentheses: '()' holds no formula", self.peek())
             inner = self.binary(0)
             closing = self.advance()
             if not (closing.kind == "op" and closing.text == ")"):
                 raise self.fail(
-                    f"expected ')' to close the '(' at column {self.where(token).column}, "
-                    f"found {self.describe(closing)}",
+                    f"unbalanced '(' at column {self.where(token).column}: "
+                    f"expected ')', found {self.describe(closing)}",
                     closing,
                 )
-            if self.peek().kind == "op" and self.peek().text == "'":
-                raise self.fail("only a variable can be primed", self.peek())
+            if self.at_op("'"):
+                raise self.fail(
+                    "only a variable can be primed, not a parenthesized formula", self.peek()
+                )
             return inner
         if token.kind == "op" and token.text in ("[]", "<>"):
-            raise self.fail(
-                f"temporal operator {token.text!r} is not allowed in a formula: "
-                "the section (safety, liveness) says it",
-                token,
-            )
+            raise self.fail(_TEMPORAL_HINT.format(op=token.text), token)
         if token.kind == "op" and token.text == "'":
             raise self.fail("a prime must follow a variable name", token)
         raise self.fail(f"expected a formula, found {self.describe(token)}", token)
 
 
-def parse(text: str, where: Location) -> tuple[Formula, list[SpecWarning]]:
-    """Parse one formula that starts at ``where``; return it with its warnings."""
-    parser = _Parser(text, where)
+def parse(text: str, where: Location,
+          locate: Locator | None = None) -> tuple[Formula, list[SpecWarning]]:
+    """Parse one formula that starts at ``where``; return it with its warnings.
+
+    ``locate`` maps offsets in ``text`` to file places when the text is not
+    written verbatim in the file (a YAML scalar with escapes or folded lines);
+    by default the text is taken to be verbatim from ``where`` on.
+    """
+    parser = _Parser(text, locate or text_locator(text, where))
     tree = parser.parse()
     return Formula(text, where, tree), parser.warnings
 

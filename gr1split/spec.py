@@ -78,6 +78,9 @@ class Spec:
         return getattr(self, name)
 
 
+_OWNERS = {"env": "environment", "sys": "system"}
+_ARTICLES = {"env": "an", "sys": "a"}
+
 # Which variables a section may read: (unprimed owners, primed owners).
 _READS = {
     "env_init": ({"env"}, set()),
@@ -90,8 +93,12 @@ _READS = {
 
 
 def make_variable(name: str, owner: str, lo: int | None, hi: int | None,
-                  where: Location, others: dict[str, Variable]) -> Variable:
-    """Check one declaration against the others and return the variable."""
+                  where: Location, others: dict[str, Variable],
+                  text: str | None = None) -> Variable:
+    """Check one declaration against the others and return the variable.
+
+    ``text`` is the declaration as written, shown with an error.
+    """
     if not (name[:1].isalpha() or name[:1] == "_") or not all(
         c.isalnum() or c in "_." for c in name
     ):
@@ -99,19 +106,31 @@ def make_variable(name: str, owner: str, lo: int | None, hi: int | None,
             f"{name!r} is not a variable name (letters, digits, '_' and '.', "
             "starting with a letter or '_')",
             where,
+            text,
         )
     if name in ("TRUE", "FALSE"):
-        raise SpecError(f"{name!r} is a constant, not a variable name", where)
+        raise SpecError(f"{name!r} is a constant, not a variable name", where, text)
     if name in others:
-        first = others[name].where
-        raise SpecError(f"variable {name!r} is declared twice (first at {first})", where)
+        first = others[name]
+        raise SpecError(
+            f"variable {name!r} is declared twice (first as {_ARTICLES[first.owner]} "
+            f"{_OWNERS[first.owner]} variable at {first.where}); rename one of them",
+            where,
+            text,
+        )
     if lo is not None:
         if lo > hi:
-            raise SpecError(f"empty range {lo}..{hi} for {name!r}: lo must be <= hi", where)
+            raise SpecError(
+                f"empty range {lo}..{hi} for {name!r}: the lower bound must not exceed "
+                "the upper one",
+                where,
+                text,
+            )
         if (hi - lo).bit_length() > MAX_BITS:
             raise SpecError(
                 f"range {lo}..{hi} of {name!r} is too large: at most 2**{MAX_BITS} values",
                 where,
+                text,
             )
     return Variable(name, owner, lo, hi, where)
 
@@ -212,15 +231,16 @@ class _Checker:
         unprimed, primed = _READS[self.section]
         allowed = primed if node.primed else unprimed
         if variable.owner not in allowed:
-            owner = "environment" if variable.owner == "env" else "system"
+            owner = _OWNERS[variable.owner]
             written = node.name + ("'" if node.primed else "")
             if node.primed and not primed:
                 why = f"{self.section} may not prime variables"
             elif node.primed:
-                why = f"{self.section} may not prime {owner} variables"
+                    why = f"{self.section} may not prime {owner} variables"
             else:
                 why = f"{self.section} may not read {owner} variables"
-            raise self.fail(f"{why}: {written!r} is a {owner} variable", node.where)
+            article = _ARTICLES[variable.owner]
+            raise self.fail(f"{why}: {written!r} is {article} {owner} variable", node.where)
         if variable.is_bool:
             return "bool", None
         return "int", (variable.lo, variable.hi)

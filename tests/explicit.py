@@ -213,29 +213,25 @@ class Arena:
         ALL = self.all
         not_phi = [[ALL & ~bits for bits in phi] for phi in self.env_goal]
         Z = ALL
-        while True:
-            Z_old = Z
-            Z_new = ALL
-            for psi in self.sys_goal:
+        while True:  # νZ, from all states down
+            Z_old, Z = Z, ALL
+            for psi in self.sys_goal:  # AND_j
                 Y = 0
-                while True:
-                    Y_old = Y
-                    Y_new = 0
-                    for no_phi in not_phi:
+                while True:  # μY, from the empty set up
+                    Y_old, Y = Y, 0
+                    for no_phi in not_phi:  # OR_i
                         X = ALL
-                        while True:
+                        while True:  # νX, from all states down
                             X_old = X
                             X = self.cpre_t(
-                                lambda k: (psi[k] & Z) | Y | (no_phi[k] & X_old)
+                                lambda k: (psi[k] & Z_old) | Y_old | (no_phi[k] & X_old)
                             )
                             if X == X_old:
                                 break
-                        Y_new |= X
-                    Y = Y_new
+                        Y |= X
                     if Y == Y_old:
                         break
-                Z_new &= Y
-            Z = Z_new
+                Z &= Y
             if Z == Z_old:
                 return Z
 
@@ -268,7 +264,10 @@ class Arena:
 # ----------------------------------------------------------- public API
 
 
-def transition_table(game: ExplicitGame) -> dict[State, list[tuple[tuple, list[State]]]]:
+Moves = list[tuple[tuple, list[State]]]  # [(x', [next states (x', y')])]
+
+
+def transition_table(game: ExplicitGame) -> dict[State, Moves]:
     """For each state: one ``(x', [legal next states (x', y')])`` per legal
     env next value x'. No entries: an env deadlock; an entry with an empty
     list: a sys deadlock."""

@@ -26,7 +26,6 @@ negative (the syntax has no unary minus): a negative value k is written
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Callable, Union
 
@@ -211,7 +210,8 @@ class RandomSpec:
         return to_structured_slugs(self.spec)
 
     def __repr__(self) -> str:  # what hypothesis prints for a failing example
-        return f"RandomSpec(\n{self.yaml()})"
+        goals = f"goal_states: {self.goal_states}\n" if self.goal_states else ""
+        return f"RandomSpec(\n{self.yaml()}{goals})"
 
 
 def domain_text(dom: Domain) -> str:
@@ -262,27 +262,39 @@ def build(
 # ------------------------------------------------------------- writers
 
 
-_PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+class _Quoted(str):
+    """A string to write double-quoted (formulas, ranges)."""
 
 
 class _QuotingDumper(yaml.SafeDumper):
-    """Safe dumper that double-quotes every string but plain identifiers
-    (keys, ``bool``), so that no formula is read as a YAML tag or alias."""
+    """Safe dumper that double-quotes :class:`_Quoted` strings, so that no
+    formula is read as a YAML tag (``!x``), alias, boolean or number."""
 
 
-def _represent_str(dumper: yaml.SafeDumper, value: str):
-    style = None if _PLAIN.match(value) and value not in ("TRUE", "FALSE") else '"'
-    return dumper.represent_scalar("tag:yaml.org,2002:str", value, style=style)
-
-
-_QuotingDumper.add_representer(str, _represent_str)
+_QuotingDumper.add_representer(
+    _Quoted,
+    lambda dumper, value: dumper.represent_scalar(
+        "tag:yaml.org,2002:str", str(value), style='"'
+    ),
+)
 
 
 def to_yaml(spec: dict) -> str:
-    """The spec dict as gr1split YAML, formulas double-quoted."""
+    """The spec dict as gr1split YAML: keys and ``bool`` plain, every formula
+    and range double-quoted."""
+
+    def quoted(value):
+        if isinstance(value, str):
+            return value if value == "bool" else _Quoted(value)
+        if isinstance(value, list):
+            return [quoted(v) for v in value]
+        if isinstance(value, dict):
+            return {k: quoted(v) for k, v in value.items()}
+        return value
+
     return yaml.dump(
-        spec, Dumper=_QuotingDumper, sort_keys=False, default_flow_style=False,
-        allow_unicode=True,
+        quoted(spec), Dumper=_QuotingDumper, sort_keys=False,
+        default_flow_style=False, allow_unicode=True, width=1 << 16,  # no folding
     )
 
 
@@ -335,8 +347,10 @@ class Scope:
     nxt: dict[str, Domain] = field(default_factory=dict)
 
     def atoms(self) -> list[tuple[str, Domain, bool]]:
-        return [(v, d, False) for v, d in self.cur.items()] + [
-            (v, d, True) for v, d in self.nxt.items()
+        """(name, domain, primed), the primed ones first (a safety formula
+        that reads no primed variable is a deadlock maker)."""
+        return [(v, d, True) for v, d in self.nxt.items()] + [
+            (v, d, False) for v, d in self.cur.items()
         ]
 
 
@@ -369,21 +383,25 @@ def _declarations(draw, prefix_bool, prefix_int, max_vars, budget, allow_negativ
 def _literal_value(draw, dom: Domain) -> int:
     """An integer near the domain, now and then outside it."""
     lo, hi = dom
-    return draw(st.one_of(st.integers(lo, hi), st.integers(lo - 2, hi + 2)))
+    if draw(st.integers(0, 4)) == 0:
+        return draw(st.integers(lo - 2, hi + 2))
+    return draw(st.integers(lo, hi))
 
 
 @st.composite
 def _term(draw, scope: Scope, anchor: tuple[str, Domain, bool]) -> Term:
     """A term to compare with the int variable ``anchor``."""
-    ints = [a for a in scope.atoms() if a[1] is not None]
+    # the other side reads another variable, or the anchor with the other
+    # prime, never the anchor itself: n < n - 2 and the like are mostly noise
+    ints = [a for a in scope.atoms() if a[1] is not None and a[::2] != anchor[::2]]
     kind = draw(st.sampled_from(["lit", "lit", "var", "var+lit", "var-lit", "var+var"]))
-    if kind == "lit":
+    if kind == "lit" or not ints:
         return IntLit(draw(_literal_value(anchor[1])))
     name, dom, primed = draw(st.sampled_from(ints))
     other = IntVar(name, primed)
     if kind == "var":
         return other
-    k = draw(st.integers(0, 2))
+    k = draw(st.integers(1, 2))
     if kind == "var+lit":
         return Arith("+", other, IntLit(k))
     if kind == "var-lit":
@@ -401,7 +419,8 @@ def literal(draw, scope: Scope) -> Formula:
         return Not(atom) if draw(st.booleans()) else atom
     left: Term = IntVar(name, primed)
     if draw(st.integers(0, 4)) == 0:  # a sum on the left, now and then
-        left = Arith(draw(st.sampled_from(ARITH_OPS)), left, IntLit(draw(st.integers(0, 3))))
+        shift = IntLit(draw(st.integers(1, 3)))
+        left = Arith(draw(st.sampled_from(ARITH_OPS)), left, shift)
     op = draw(st.sampled_from(CMP_OPS))
     return Compare(op, left, draw(_term(scope, (name, dom, primed))))
 
@@ -425,22 +444,51 @@ def formula(draw, scope: Scope, depth: int = 2) -> Formula:
 
 @st.composite
 def clause(draw, scope: Scope, max_size: int = 3) -> Formula:
-    """A disjunction of 1..max_size literals."""
-    lits = draw(st.lists(literal(scope), min_size=1, max_size=max_size))
+    """A disjunction of 1..max_size literals (mostly 2)."""
+    size = min(max_size, draw(st.sampled_from([2, 2, 1, 3])))
+    lits = [draw(literal(scope)) for _ in range(size)]
     result = lits[0]
     for lit in lits[1:]:
         result = BinOp("|", result, lit)
     return result
 
 
+def _count(maximum: int) -> st.SearchStrategy[int]:
+    """0..maximum, 0 less often than each other value.
+
+    (hypothesis favours the first element of ``sampled_from``: every list of
+    choices here starts with the one wanted most.)"""
+    return st.sampled_from([k for k in range(1, maximum + 1) for _ in (0, 1)] + [0])
+
+
 @st.composite
-def _safety(draw, scope: Scope, now: Scope, max_safety: int, depth: int):
-    """0..max_safety safety formulas: mostly clauses or TRUE, sometimes a
-    random tree, rarely FALSE, sometimes a deadlock maker ``(lit | FALSE)``
-    (no legal move where the current-state literal is false)."""
-    kinds = ["true"] * 2 + ["clause"] * 6 + ["tree"] * 2 + ["false"] + ["deadlock"] * 2
+def _step(draw, own: dict[str, Domain]) -> Formula:
+    """A move rule on one variable the side controls: an int moves by at
+    most one, or only up; a Boolean, once set (or once clear), stays so."""
+    name, dom = draw(st.sampled_from(list(own.items())))
+    if dom is None:
+        latch = BinOp("->", BoolVar(name), BoolVar(name, True))
+        unlatch = BinOp("->", Not(BoolVar(name)), Not(BoolVar(name, True)))
+        return draw(st.sampled_from([latch, unlatch]))
+    now, nxt = IntVar(name), IntVar(name, True)
+    by_one = BinOp(
+        "&", Compare("<=", nxt, Arith("+", now, IntLit(1))),
+        Compare("<=", now, Arith("+", nxt, IntLit(1))),
+    )
+    return draw(st.sampled_from([by_one, by_one, Compare(">=", nxt, now)]))
+
+
+@st.composite
+def _safety(draw, scope: Scope, now: Scope, own: dict[str, Domain],
+            max_safety: int, depth: int):
+    """0..max_safety safety formulas: mostly clauses, move rules on the
+    side's own variables (``own``) or TRUE, sometimes a random tree, rarely
+    FALSE, sometimes a deadlock maker ``(lit | FALSE)`` (no legal move where
+    the current-state literal is false)."""
+    kinds = (["clause"] * 6 + ["step"] * 6 + ["true"] * 2 + ["tree"] * 2
+             + ["deadlock"] * 2 + ["false"])
     result = []
-    for _ in range(draw(st.integers(0, max_safety))):
+    for _ in range(draw(_count(max_safety))):
         kind = draw(st.sampled_from(kinds))
         if kind == "true":
             result.append(Const(True))
@@ -448,6 +496,8 @@ def _safety(draw, scope: Scope, now: Scope, max_safety: int, depth: int):
             result.append(Const(False))
         elif kind == "clause":
             result.append(draw(clause(scope)))
+        elif kind == "step":
+            result.append(draw(_step(own)))
         elif kind == "tree":
             result.append(draw(formula(scope, depth)))
         else:
@@ -473,21 +523,50 @@ def _init(draw, scope: Scope):
     return [draw(formula(scope, 1))]
 
 
+def _change(name: str, dom: Domain, change: bool) -> Formula:
+    """``name' != name`` (``change``) or ``name' = name``."""
+    if dom is None:
+        return BinOp("^" if change else "<->", BoolVar(name, True), BoolVar(name))
+    return Compare("!=" if change else "=", IntVar(name, True), IntVar(name))
+
+
 @st.composite
-def _prog(draw, scope: Scope, max_prog: int, depth: int):
-    """0..max_prog liveness formulas: literals, small conjunctions, trees."""
-    kinds = ["lit"] * 3 + ["and"] * 2 + ["tree"] * 2 + ["clause"]
+def _prog(draw, env: Scope, sys: Scope, max_prog: int, depth: int, transition: bool,
+          assumption: bool):
+    """0..max_prog liveness formulas: literals (for an ``assumption`` mostly
+    on env vars, which the system cannot block), conjunctions (for a
+    guarantee often of an env and a sys literal), clauses, trees; with
+    ``transition`` (then ``env`` and ``sys`` have primed variables too) also
+    ``v' != v`` / ``v' = v``, alone or with a literal."""
+    both = Scope(cur={**env.cur, **sys.cur}, nxt={**env.nxt, **sys.nxt})
+    if assumption:
+        kinds = ["env-lit"] * 4 + ["lit"] * 2 + ["env&sys", "and", "tree", "clause"]
+    else:
+        kinds = ["env&sys"] * 3 + ["lit"] * 3 + ["and"] * 2 + ["tree", "clause"]
+    if transition:  # first: a formula that mixes x and x' is a real transition goal
+        kinds = ["change"] * 4 + kinds
     result = []
-    for _ in range(draw(st.integers(0, max_prog))):
+    for _ in range(draw(_count(max_prog))):
         kind = draw(st.sampled_from(kinds))
         if kind == "lit":
-            result.append(draw(literal(scope)))
+            result.append(draw(literal(both)))
+        elif kind == "env-lit":
+            result.append(draw(literal(env)))
         elif kind == "and":
-            result.append(conjunction(draw(st.lists(literal(scope), min_size=2, max_size=3))))
+            lits = draw(st.lists(literal(both), min_size=2, max_size=3))
+            result.append(conjunction(lits))
+        elif kind == "env&sys":
+            result.append(BinOp("&", draw(literal(env)), draw(literal(sys))))
         elif kind == "clause":
-            result.append(draw(clause(scope, 2)))
+            result.append(draw(clause(both, 2)))
+        elif kind == "change":
+            name, dom = draw(st.sampled_from(list(both.cur.items())))
+            change = _change(name, dom, draw(st.booleans()))
+            if draw(st.booleans()):
+                change = BinOp("&", change, draw(literal(both)))
+            result.append(change)
         else:
-            result.append(draw(formula(scope, depth)))
+            result.append(draw(formula(both, depth)))
     return result
 
 
@@ -514,7 +593,8 @@ def _singleton_goals(draw, env_vars, sys_vars, max_goals: int):
                 for d in decls.values()
             )
         order = draw(st.permutations(range(len(names))))
-        trees.append(conjunction([_fix_value(names[k], decls[names[k]], state[k]) for k in order]))
+        fixes = [_fix_value(names[k], decls[names[k]], state[k]) for k in order]
+        trees.append(conjunction(fixes))
         goal_states.append(state)
     return trees, goal_states
 
@@ -548,21 +628,29 @@ def specs(
 
     @st.composite
     def strategy(draw) -> RandomSpec:
-        env_vars = draw(_declarations("x", "n", max_env_vars, max_states // 2, allow_negative))
+        env_vars = draw(
+            _declarations("x", "n", max_env_vars, max_states // 2, allow_negative)
+        )
         budget = max_states // max(1, _state_count(env_vars))
         sys_vars = draw(_declarations("y", "m", max_sys_vars, budget, allow_negative))
         both = {**env_vars, **sys_vars}
         env_now = Scope(cur=dict(env_vars))
         now = Scope(cur=both)
         env_step = Scope(cur=both, nxt=dict(env_vars))
-        step = Scope(cur=both, nxt=both)
-        goal_scope = step if transition_goals and not singleton_goals else now
+        step = Scope(cur=both, nxt={**sys_vars, **env_vars})  # own vars first
+        # the two halves of a liveness formula's scope
+        primes = transition_goals and not singleton_goals
+        env_half = Scope(cur=dict(env_vars), nxt=dict(env_vars) if primes else {})
+        sys_half = Scope(cur=dict(sys_vars), nxt=dict(sys_vars) if primes else {})
         trees = {
             "env_init": draw(_init(env_now)),
             "sys_init": draw(_init(now)),
-            "env_safety": draw(_safety(env_step, now, max_safety, max_depth)),
-            "sys_safety": draw(_safety(step, now, max_safety, max_depth)),
-            "env_prog": draw(_prog(goal_scope, max_env_prog, max_depth)),
+            "env_safety": draw(_safety(env_step, now, env_vars, max_safety, max_depth)),
+            "sys_safety": draw(_safety(step, now, sys_vars, max_safety, max_depth)),
+            "env_prog": draw(
+                _prog(env_half, sys_half, max_env_prog, max_depth, primes,
+                      assumption=True)
+            ),
         }
         goal_states = None
         if singleton_goals:
@@ -570,8 +658,10 @@ def specs(
                 _singleton_goals(env_vars, sys_vars, max(1, min(3, max_sys_prog)))
             )
         else:
-            scope = step if transition_goals else now
-            trees["sys_prog"] = draw(_prog(scope, max_sys_prog, max_depth))
+            trees["sys_prog"] = draw(
+                _prog(env_half, sys_half, max_sys_prog, max_depth, primes,
+                      assumption=False)
+            )
         return build(env_vars, sys_vars, trees, goal_states)
 
     return strategy()

@@ -294,7 +294,8 @@ def parse_back(text: str, decls: dict) -> object:
 
 # what each section may read: (current vars, primed vars)
 def allowed(spec: RandomSpec, section: str, transition_goals: bool):
-    env, both = set(spec.game.env_vars), set(spec.game.env_vars) | set(spec.game.sys_vars)
+    env = set(spec.game.env_vars)
+    both = env | set(spec.game.sys_vars)
     return {
         "env_init": (env, set()),
         "sys_init": (both, set()),
@@ -312,7 +313,11 @@ QUICK = settings(
 
 
 @QUICK
-@given(st.booleans().flatmap(lambda tg: st.tuples(st.just(tg), specs(transition_goals=tg))))
+@given(
+    st.booleans().flatmap(
+        lambda tg: st.tuples(st.just(tg), specs(transition_goals=tg))
+    )
+)
 def test_generator_renderings(case):
     transition_goals, spec = case
     decls = {**spec.game.env_vars, **spec.game.sys_vars}
@@ -370,7 +375,11 @@ def section2_winning(game: ExplicitGame) -> set:
                     X = everything
                     while True:
                         X_old = X
-                        X = (psi & cpre_(Z)) | cpre_(Y_old) | ((everything - phi) & cpre_(X))
+                        X = (
+                            (psi & cpre_(Z_old))
+                            | cpre_(Y_old)
+                            | ((everything - phi) & cpre_(X_old))
+                        )
                         if X == X_old:
                             break
                     Y |= X
@@ -386,6 +395,39 @@ def section2_winning(game: ExplicitGame) -> set:
 @given(specs(max_states=32))
 def test_state_goals_match_section_2(spec):
     assert winning_set(spec.game) == section2_winning(spec.game)
+
+
+def with_goal_bits(game: ExplicitGame) -> ExplicitGame:
+    """The same game with the liveness formulas moved onto state bits: a new
+    sys Boolean per formula, forced by sys_safety to say whether the
+    transition just taken satisfied it; each []<> formula becomes []<> bit.
+    GR(1) winning is prefix-independent, so a state s wins the original game
+    iff (s, bits) wins this one, whatever the bits."""
+    env_bits = [f"_a{i}" for i in range(len(game.env_prog))]
+    sys_bits = [f"_b{j}" for j in range(len(game.sys_prog))]
+    forced = list(zip(env_bits, game.env_prog)) + list(zip(sys_bits, game.sys_prog))
+
+    def sys_safety(c, n):
+        return game.sys_safety(c, n) and all(n[b] == bool(f(c, n)) for b, f in forced)
+
+    return ExplicitGame(
+        env_vars=dict(game.env_vars),
+        sys_vars={**game.sys_vars, **{b: None for b in env_bits + sys_bits}},
+        env_safety=game.env_safety,
+        sys_safety=sys_safety,
+        env_prog=[lambda c, n, b=b: c[b] for b in env_bits],
+        sys_prog=[lambda c, n, b=b: c[b] for b in sys_bits],
+    )
+
+
+@QUICK
+@given(specs(max_states=16, transition_goals=True, max_env_prog=2, max_sys_prog=2))
+def test_transition_goals_match_state_bits(spec):
+    W = winning_set(spec.game)
+    W_bits = section2_winning(with_goal_bits(spec.game))
+    n = len(states(spec.game)[0])
+    for s in states(with_goal_bits(spec.game)):
+        assert (s in W_bits) == (s[:n] in W), s
 
 
 def section3_winning(spec: RandomSpec) -> set:

@@ -1,0 +1,77 @@
+"""Symbolic strategies from the rings of a reach fixpoint (DESIGN section 4).
+
+A state's rank is the least pair (r, i), lexicographic, with the state in
+X[r][i]; states of the target T rank below everything. For each input the
+system picks an output whose successor has the least rank; a successor of the
+*same* rank (r, i) must be reached by a transition on which ¬φi holds (for a
+state assumption that is the current state's ¬φi, which holds there anyway).
+Ranks never grow, so a play reaches T or settles at one rank forever with ¬φi
+true: the system wins either way.
+
+:func:`ranked_moves` lists the transition predicates of that order, best
+first; :func:`choose_moves` turns the list into a deterministic relation
+``M(s, x', y')``: for every state and input, exactly one output (the least
+rank; ties broken by the least output value, bit by bit in declaration order,
+so the answer does not depend on the BDD variable order).
+"""
+
+from __future__ import annotations
+
+from gr1split.encode import SymbolicGame
+from gr1split.fixpoints import Rings
+
+
+def ranked_moves(game: SymbolicGame, rings: Rings, target=None, goal_moves=None) -> list:
+    """The transition predicates of the least-rank rule, best first.
+
+    ``goal_moves`` (the GR(1) solver's ψj ∧ W') come first, then moves into
+    ``target`` T, then, ring by ring and assumption by assumption, moves into
+    the states first met at rank (r, i): those on which ¬φi holds before the
+    others.
+    """
+    bdd = game.bdd
+    levels = []
+    if goal_moves is not None:
+        levels.append(goal_moves)
+    below = bdd.false
+    if target is not None:
+        levels.append(game.prime(target))
+        below = target
+    for r in range(1, len(rings.y)):
+        for assumption, x in zip(game.env_prog, rings.x[r]):
+            fresh = x & ~below
+            if fresh == bdd.false:
+                continue
+            into = game.prime(fresh)
+            levels.append(into & ~assumption)
+            levels.append(into & assumption)
+            below = below | fresh
+    return levels
+
+
+def choose_moves(game: SymbolicGame, levels: list):
+    """M(s, x', y'): for each (s, x') the least level's moves, one output each."""
+    bdd = game.bdd
+    chosen = bdd.false
+    answered = bdd.false  # the (s, x') pairs some earlier level answers
+    for level in levels:
+        moves = game.sys_trans & level & ~answered
+        if moves == bdd.false:
+            continue
+        chosen = chosen | moves
+        answered = answered | bdd.exist(game.sys_next, moves)
+    return least_output(game, chosen, game.sys_next)
+
+
+def least_output(game: SymbolicGame, relation, bits: list[str]):
+    """Keep, for each assignment of the other variables, the least value of ``bits``.
+
+    Bits are fixed one at a time, in the given order: a bit is 0 wherever the
+    relation allows 0 for it (given the bits fixed before it).
+    """
+    bdd = game.bdd
+    for k, name in enumerate(bits):
+        bit = bdd.var(name)
+        can_be_zero = bdd.exist(bits[k:], relation & ~bit)
+        relation = relation & (~bit | ~can_be_zero)
+    return relation

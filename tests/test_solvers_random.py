@@ -1,0 +1,58 @@
+"""Both symbolic solvers against the brute-force explicit solver, on random specs.
+
+The explicit solver (tests/explicit.py) enumerates states and runs the GR(1)
+fixpoint on Python sets; it shares no code with gr1split. Every random spec
+goes through gr1split's own readers (YAML, and structured slugs for a share of
+them), so the front end is cross-checked too.
+"""
+
+from __future__ import annotations
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import gr1split
+from tests.explicit import solve
+from tests.randspec import specs
+
+SETTINGS = settings(
+    max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+
+
+def parsed(random_spec, slugs: bool):
+    if slugs:
+        return gr1split.parse_spec(random_spec.structured_slugs(), "slugs", "random.structuredslugs")
+    return gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+
+
+@SETTINGS
+@given(specs(), st.booleans())
+def test_monolithic_matches_explicit(random_spec, slugs):
+    _, expected = solve(random_spec.game)
+    spec = parsed(random_spec, slugs)
+    for init in ("forall-exists", "all"):
+        result = gr1split.check(spec, method="monolithic", init=init)
+        assert result.realizable == expected[init], init
+
+
+@SETTINGS
+@given(specs(transition_goals=True))
+def test_transition_goals_match_explicit(random_spec):
+    _, expected = solve(random_spec.game)
+    spec = parsed(random_spec, False)
+    for init in ("forall-exists", "all"):
+        result = gr1split.check(spec, method="auto", init=init)
+        assert result.realizable == expected[init], init
+
+
+@SETTINGS
+@given(specs(singleton_goals=True), st.sampled_from([1, 2]))
+def test_decomposed_matches_monolithic_and_explicit(random_spec, jobs):
+    _, expected = solve(random_spec.game)
+    spec = parsed(random_spec, False)
+    for init in ("forall-exists", "all"):
+        decomposed = gr1split.check(spec, method="decompose", init=init, jobs=jobs)
+        monolithic = gr1split.check(spec, method="monolithic", init=init)
+        assert decomposed.method == "decompose"
+        assert decomposed.realizable == monolithic.realizable == expected[init], init
