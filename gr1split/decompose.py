@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 from gr1split.encode import SymbolicGame
 from gr1split.fixpoints import Reach, reach
+from gr1split.strategy import choose_moves, ranked_moves
 
 
 @dataclass(frozen=True)
@@ -111,10 +112,11 @@ class GameResult:
     seconds: float
     iterations: int
     cancelled: bool = False  # stopped because another chain game failed
-    rings: object | None = None  # the Rings, when asked for (strategies)
+    moves: object | None = None  # the game's strategy M(s, x', y'), when asked for
+    region: object | None = None  # the set the strategy covers (the last ring)
 
 
-def play(game: SymbolicGame, states: list, which: GameSpec, keep_rings: bool = False,
+def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = False,
          on_ring=None, cancelled=lambda: False) -> GameResult:
     """Play one of the n+1 games of DESIGN section 3.
 
@@ -123,14 +125,17 @@ def play(game: SymbolicGame, states: list, which: GameSpec, keep_rings: bool = F
     until Y_r covers the initial condition, since then W = A({s1}). A chain
     game also stops, lost and marked cancelled, as soon as ``cancelled()``
     answers True (another chain game failed, so its answer is not needed).
+    With ``strategy`` the result carries the game's ring strategy (DESIGN
+    section 4) and the region it covers.
     """
     started = time.perf_counter()
     bdd = game.bdd
     if which.target is None:
-        result = reach(game, bdd.false, keep_rings=keep_rings, on_ring=on_ring)
+        result = reach(game, bdd.false, keep_rings=strategy, on_ring=on_ring)
         covered = game.initially_winning(result.value, which.init)
+        moves = choose_moves(game, ranked_moves(game, result.rings)) if strategy else None
         return GameResult(which, covered, covered, time.perf_counter() - started,
-                          result.iterations, False, result.rings)
+                          result.iterations, False, moves, result.value)
 
     target = states[which.target]
     start = states[which.target - 1]  # t ⊖ 1, cyclically (index -1 is s_n)
@@ -144,13 +149,18 @@ def play(game: SymbolicGame, states: list, which: GameSpec, keep_rings: bool = F
             return False
         return not needs_init or game.initially_winning(y, which.init)
 
-    result: Reach = reach(game, target, keep_rings=keep_rings, stop=done, on_ring=on_ring)
+    result: Reach = reach(game, target, keep_rings=strategy, stop=done, on_ring=on_ring)
     elapsed = time.perf_counter() - started
     if result.stopped_early and cancelled():
         return GameResult(which, False, None, elapsed, result.iterations, True)
     won = result.stopped_early or start_steps.reaches(result.value)
     covered = game.initially_winning(result.value, which.init) if needs_init else None
-    return GameResult(which, won, covered, elapsed, result.iterations, False, result.rings)
+    moves = None
+    if strategy and won:
+        moves = choose_moves(game, ranked_moves(game, result.rings, target=target))
+    elapsed = time.perf_counter() - started
+    return GameResult(which, won, covered, elapsed, result.iterations, False, moves,
+                      result.value)
 
 
 class _StartSteps:

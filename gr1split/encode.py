@@ -76,6 +76,10 @@ class SymbolicGame:
         self.state_bits = self.env_bits + self.sys_bits
         self.env_next = [b + "'" for b in self.env_bits]
         self.sys_next = [b + "'" for b in self.sys_bits]
+        # Output bits, most significant first within each variable: fixing them
+        # to 0 in this order picks the least output in value order.
+        self.sys_bits_msb_first = [b for v in spec.sys_vars for b in reversed(self.bits[v])]
+        self.sys_next_msb_first = [b + "'" for b in self.sys_bits_msb_first]
         self.to_next = {b: b + "'" for b in self.state_bits}
         self.to_current = {b + "'": b for b in self.state_bits}
 

@@ -4,7 +4,9 @@ The pool is joblib's ``multiprocessing`` backend with the ``fork`` start
 method: the parent encodes the spec once, stores the :class:`SymbolicGame` in
 this module's table of built games, and only then starts the workers, which
 inherit it copy-on-write. A task is a few bytes (which game, the init mode)
-and so is its answer (verdicts, seconds, iterations).
+and so is its answer (verdicts, seconds, iterations); for ``synth`` the answer
+also carries the game's strategy and region as a node table
+(:mod:`gr1split.bddio`), which the parent rebuilds in its own manager.
 
 Scheduling (DESIGN section 3): the n chain games run first, in parallel. The
 blocking game is needed only when some chain game fails; the first failure
@@ -18,6 +20,7 @@ import multiprocessing
 import os
 from dataclasses import dataclass, field
 
+from gr1split.bddio import export, restore
 from gr1split.decompose import GameResult, GameSpec, play
 from gr1split.encode import SymbolicGame
 
@@ -34,12 +37,14 @@ def default_jobs() -> int:
     return os.cpu_count() or 1
 
 
-def _run(key: int, which: GameSpec) -> GameResult:
+def _run(key: int, which: GameSpec, strategy: bool) -> GameResult:
     """The worker's task: play one game of a game built before the fork."""
     game, states, cancel = _BUILT[key]
-    result = play(game, states, which, cancelled=cancel.is_set)
+    result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set)
     if not result.won and not result.cancelled:
         cancel.set()
+    if result.moves is not None:
+        result.moves, result.region = export([result.moves, result.region]), None
     return result
 
 
@@ -52,26 +57,30 @@ class DecomposedRun:
     results: list[GameResult] = field(default_factory=list)
 
 
-def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int) -> DecomposedRun:
-    """Decide realizability by the n+1 games, with ``jobs`` worker processes."""
+def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
+                     strategy: bool = False) -> DecomposedRun:
+    """Decide realizability by the n+1 games, with ``jobs`` worker processes.
+
+    With ``strategy`` every game played returns its strategy and region.
+    """
     chain = [GameSpec(t, init) for t in range(len(states))]
     if jobs <= 1 or len(chain) == 1:
         results = []
         for which in chain:
-            results.append(play(game, states, which))
+            results.append(play(game, states, which, strategy=strategy))
             if not results[-1].won:
                 break
     else:
-        results = _in_pool(game, states, chain, min(jobs, len(chain)))
+        results = _in_pool(game, states, chain, min(jobs, len(chain)), strategy)
     if any(not r.won and not r.cancelled for r in results):
-        blocking = play(game, states, GameSpec(None, init))
+        blocking = play(game, states, GameSpec(None, init), strategy=strategy)
         return DecomposedRun(blocking.won, False, results + [blocking])
     first = next(r for r in results if r.game.target == 0)
     return DecomposedRun(bool(first.init_covered), True, results)
 
 
-def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec],
-             jobs: int) -> list[GameResult]:
+def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
+             strategy: bool) -> list[GameResult]:
     from joblib import Parallel, delayed, parallel_config
 
     context = multiprocessing.get_context("fork")
@@ -79,6 +88,12 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec],
     _BUILT[key] = (game, states, context.Event())
     try:
         with parallel_config(backend="multiprocessing", context=context):
-            return Parallel(n_jobs=jobs)(delayed(_run)(key, which) for which in chain)
+            results = Parallel(n_jobs=jobs)(
+                delayed(_run)(key, which, strategy) for which in chain
+            )
     finally:
         del _BUILT[key]
+    for result in results:
+        if result.moves is not None:
+            result.moves, result.region = restore(game.bdd, result.moves)
+    return results

@@ -28,7 +28,9 @@ _SECTIONS = {
     "[ENV_LIVENESS]": "env_prog",
     "[SYS_LIVENESS]": "sys_prog",
 }
-_DECLARATION = re.compile(r"^([^:\s]+)\s*(?::\s*(-?\d+)\s*\.\.\.\s*(-?\d+))?$")
+_HEADER = re.compile(r"^\[\w+\]$")
+_NAME = re.compile(r"^[^:\s]+$")
+_RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\.\s*(-?\d+)\s*$")
 
 
 def read_slugs(text: str, source: str) -> Spec:
@@ -41,7 +43,7 @@ def read_slugs(text: str, source: str) -> Spec:
         if not stripped:
             continue
         where = Location(source, number, len(content) - len(content.lstrip()) + 1)
-        if stripped.startswith("["):
+        if _HEADER.match(stripped):
             header = stripped.upper()
             if header not in _SECTIONS:
                 raise SpecError(
@@ -52,22 +54,24 @@ def read_slugs(text: str, source: str) -> Spec:
             current = _SECTIONS[header]
             continue
         if current is None:
-            raise SpecError("text before the first section header (e.g. [INPUT])", where, raw)
+            raise SpecError(
+                "text before the first section header: start with a header such as [INPUT]",
+                where,
+                raw,
+            )
         lines[current].append((stripped, where))
+    if current is None:
+        raise SpecError(
+            "empty spec: expected sections such as [INPUT], [OUTPUT] and [SYS_LIVENESS]",
+            Location(source, 1, 1),
+        )
 
     variables: list[Variable] = []
     declared: dict[str, Variable] = {}
     for owner in ("env", "sys"):
         for line, where in lines[owner]:
-            match = _DECLARATION.match(line)
-            if not match:
-                raise SpecError(
-                    "a variable line is 'name' (Boolean) or 'name:lo...hi'", where, line
-                )
-            name, lo, hi = match.group(1), match.group(2), match.group(3)
-            bounds = (None, None) if lo is None else (int(lo), int(hi))
-            variable = make_variable(name, owner, *bounds, where, declared)
-            declared[name] = variable
+            variable = _declaration(line, owner, where, declared)
+            declared[variable.name] = variable
             variables.append(variable)
 
     booleans = {v.name for v in variables if v.is_bool}
@@ -85,6 +89,31 @@ def read_slugs(text: str, source: str) -> Spec:
             formulas.append(formula)
         sections[section] = formulas
     return build_spec(source, variables, sections, warnings)
+
+
+def _declaration(line: str, owner: str, where: Location,
+                 declared: dict[str, Variable]) -> Variable:
+    """A variable line: ``name`` (Boolean) or ``name:lo...hi``."""
+    head, colon, domain = line.partition(":")
+    name = head.rstrip()
+    if not _NAME.match(name):
+        raise SpecError(
+            "a variable line is 'name' (Boolean) or 'name:lo...hi', one variable a line",
+            where,
+            line,
+        )
+    if not colon:
+        return make_variable(name, owner, None, None, where, declared, line)
+    match = _RANGE.match(domain)
+    if not match:
+        raise SpecError(
+            f"the domain of {name!r} must be lo...hi with three dots, e.g. {name}:0...13",
+            where.shifted(len(head) + 1 + len(domain) - len(domain.lstrip())),
+            line,
+        )
+    return make_variable(
+        name, owner, int(match.group(1)), int(match.group(2)), where, declared, line
+    )
 
 
 def _polish(line: str, where: Location, booleans: set[str]) -> Node | None:

@@ -3,50 +3,85 @@
 The file is composed into YAML nodes, not constructed into Python objects, so
 that every value keeps its line and column and so that YAML 1.1's traps never
 reach the spec: a key ``on``, ``off``, ``yes`` or ``no`` stays a name (PyYAML
-would read it as a Boolean), and a formula that YAML swallowed (``- !x`` is a
-tag, ``- *x`` an alias, ``- [x]`` a list) is reported with the advice to quote
-it.
+would read it as a Boolean). A formula that YAML would swallow is reported
+with the advice to quote it: a spec uses no tags, anchors or aliases, so
+``- !x``, ``- ! x`` (YAML drops the lone ``!``), ``- &a x`` and ``- *x`` are
+all errors, and so is ``- [x]``, a list where a formula belongs.
 """
 
 from __future__ import annotations
 
+import bisect
+import difflib
 import re
 
 import yaml
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import Formula, parse
+from gr1split.formula import Formula, Locator, parse
 from gr1split.spec import SECTIONS, Spec, Variable, build_spec, make_variable
 
 _KNOWN_KEYS = ("env_vars", "sys_vars") + SECTIONS
 _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
-_STANDARD_TAG = "tag:yaml.org,2002:"
+_INTEGER = re.compile(r"^\s*-?\d+\s*$")
+_NULLS = ("", "~", "null", "Null", "NULL")
+
+# What YAML makes of a character that starts a plain value.
+_INDICATORS = {
+    "!": "a tag",
+    "&": "an anchor",
+    "*": "an alias",
+    "[": "the start of a list",
+    "{": "the start of a mapping",
+    "|": "the start of a block of text",
+    ">": "the start of a block of text",
+    "%": "a directive",
+    "@": "a reserved character",
+    "`": "a reserved character",
+}
+# The start of the value on a line: indentation, "- " items, and a "key: ".
+_VALUE_START = re.compile(r"^\s*(?:-\s+)*(?:[^\s:#'\"][^:#]*:\s+)?(?:-\s+)*")
+# Characters of a scalar's source that may have no counterpart in its value:
+# folded whitespace, escape backslashes and doubled quotes.
+_SKIPPED = " \t\r\n\\'\""
 
 
 def read_yaml(text: str, source: str) -> Spec:
     """Parse YAML spec text; ``source`` names the file in messages."""
+    reader = _Reader(text, source)
+    loader = _Loader(text)
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = loader.get_single_node()
+    except _Trap as trap:
+        raise reader.trap_error(trap.event) from None
     except yaml.YAMLError as exc:
-        raise _yaml_error(exc, text, source) from None
+        raise reader.yaml_error(exc) from None
+    finally:
+        loader.dispose()
     if root is None:
         raise SpecError(
-            "empty spec: expected a mapping with 'env_vars' and 'sys_vars'",
+            "empty spec: expected a mapping with the keys 'env_vars' and 'sys_vars'",
             Location(source, 1, 1),
         )
-    reader = _Reader(source)
     mapping = reader.mapping(root, "the spec")
     for key, (key_node, _) in mapping.items():
         if key not in _KNOWN_KEYS:
+            close = difflib.get_close_matches(key, _KNOWN_KEYS, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
             raise SpecError(
-                f"unknown key {key!r}; the keys are {', '.join(_KNOWN_KEYS)}",
+                f"unknown key {key!r}; {hint}the keys are {', '.join(_KNOWN_KEYS)}",
                 reader.where(key_node),
+                reader.line(key_node),
             )
     variables: list[Variable] = []
     for owner in ("env", "sys"):
         key = f"{owner}_vars"
         if key not in mapping:
-            raise SpecError(f"missing key {key!r}", reader.where(root))
+            raise SpecError(
+                f"missing key {key!r}: declare the {owner} variables "
+                f"(write '{key}: {{}}' if there are none)",
+                reader.where(root),
+            )
         variables.extend(reader.variables(mapping[key][1], owner, variables))
     sections = {
         name: reader.formulas(mapping[name][1], name) for name in SECTIONS if name in mapping
@@ -54,59 +89,137 @@ def read_yaml(text: str, source: str) -> Spec:
     return build_spec(source, variables, sections, reader.warnings)
 
 
-def _yaml_error(exc: yaml.YAMLError, text: str, source: str) -> SpecError:
-    """Turn PyYAML's error into ours, with advice for the usual formula traps."""
-    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-    if mark is not None:
-        where = Location(source, mark.line + 1, mark.column + 1)
-    elif isinstance(exc, yaml.reader.ReaderError):
-        before = text[: exc.position]
-        where = Location(source, before.count("\n") + 1, exc.position - before.rfind("\n"))
-    else:
-        where = Location(source, 1, 1)
-    problem = getattr(exc, "problem", None) or str(exc)
-    message = f"YAML syntax: {problem}"
-    if "alias" in problem or "anchor" in problem or "tag" in problem:
-        message += " (a formula that starts with '*', '&' or '!' must be quoted)"
-    line = text.splitlines()[where.line - 1] if where.line <= len(text.splitlines()) else None
-    return SpecError(message, where, line)
+class _Trap(Exception):
+    """A YAML event that a spec never has: a tag, an anchor or an alias."""
+
+    def __init__(self, event: yaml.Event):
+        super().__init__()
+        self.event = event
+
+
+class _Loader(yaml.SafeLoader):
+    """A composer that stops at a tag, an anchor or an alias.
+
+    It checks the events themselves because composing loses them: PyYAML drops
+    a lone ``!`` and resolves an alias to its anchor's node.
+    """
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or event.anchor is not None or event.tag is not None:
+            raise _Trap(event)
+        return super().compose_node(parent, index)
+
+
+def _quoted(formula: str) -> str:
+    """A formula as a YAML string that reads back as itself."""
+    if "\\" in formula or '"' in formula:
+        return "'" + formula.replace("'", "''") + "'"
+    return f'"{formula}"'
 
 
 class _Reader:
     """Walks YAML nodes, checking shapes and keeping locations."""
 
-    def __init__(self, source: str):
+    def __init__(self, text: str, source: str):
+        self.text = text
         self.source = source
+        self.lines = text.splitlines()
+        self.line_starts = [0] + [m.end() for m in re.finditer(r"\r\n|\r|\n", text)]
         self.warnings: list[SpecWarning] = []
+
+    def location(self, index: int) -> Location:
+        """The place of character ``index`` of the text."""
+        line = bisect.bisect_right(self.line_starts, index)
+        return Location(self.source, line, index - self.line_starts[line - 1] + 1)
 
     def where(self, node: yaml.Node) -> Location:
         return Location(self.source, node.start_mark.line + 1, node.start_mark.column + 1)
 
+    def line(self, node: yaml.Node) -> str | None:
+        """The source line a node starts on, shown with an error."""
+        number = node.start_mark.line
+        return self.lines[number] if number < len(self.lines) else None
+
+    def trap_error(self, event: yaml.Event) -> SpecError:
+        mark = event.start_mark
+        char = self.text[mark.index]
+        what = _INDICATORS.get(char, "a tag")
+        if isinstance(event, (yaml.ScalarEvent, yaml.AliasEvent)):
+            written = self.text[mark.index:event.end_mark.index]
+            advice = f"if it is a formula, quote it: {_quoted(written)}"
+        else:
+            advice = "a spec uses no YAML tags, anchors or aliases: remove it"
+        return SpecError(
+            f"YAML reads the leading {char!r} as {what}, not as part of a formula; {advice}",
+            self.location(mark.index),
+            self.lines[mark.line],
+        )
+
+    def yaml_error(self, exc: yaml.YAMLError) -> SpecError:
+        """Turn PyYAML's error into ours; a formula YAML misread gets the advice to quote it."""
+        marks = [m for m in (getattr(exc, "problem_mark", None), getattr(exc, "context_mark", None))
+                 if m is not None]
+        if isinstance(exc, yaml.reader.ReaderError):
+            return SpecError(
+                f"the character {exc.character!r} is not allowed in YAML text; remove it",
+                self.location(exc.position),
+            )
+        problem = getattr(exc, "problem", None) or str(exc)
+        for mark in marks:
+            line = self.lines[mark.line] if mark.line < len(self.lines) else ""
+            start = _VALUE_START.match(line).end()
+            value = line[start:].split(" #", 1)[0].rstrip()
+            if value[:1] in _INDICATORS:
+                return SpecError(
+                    f"YAML reads the leading {value[0]!r} as {_INDICATORS[value[0]]}, "
+                    f"not as part of a formula; if it is a formula, quote it: "
+                    f"{_quoted(value)} (YAML: {problem})",
+                    Location(self.source, mark.line + 1, start + 1),
+                    line,
+                )
+        if not marks:
+            return SpecError(f"YAML syntax: {problem}", Location(self.source, 1, 1))
+        mark = marks[0]
+        line = self.lines[mark.line] if mark.line < len(self.lines) else None
+        return SpecError(
+            f"YAML syntax: {problem}", Location(self.source, mark.line + 1, mark.column + 1), line
+        )
+
     def mapping(self, node: yaml.Node, what: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         """A mapping node as {key text: (key node, value node)}; keys are names."""
         if not isinstance(node, yaml.MappingNode):
-            raise SpecError(f"{what} must be a mapping (name: value)", self.where(node))
+            raise SpecError(
+                f"{what} must be a mapping (name: value)", self.where(node), self.line(node)
+            )
         result: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         for key_node, value_node in node.value:
             if not isinstance(key_node, yaml.ScalarNode):
-                raise SpecError(f"a key of {what} must be a plain name", self.where(key_node))
+                raise SpecError(
+                    f"a key of {what} must be a plain name", self.where(key_node),
+                    self.line(key_node),
+                )
             key = key_node.value
             if key in result:
                 first = self.where(result[key][0])
                 raise SpecError(
-                    f"{key!r} appears twice in {what} (first at {first})", self.where(key_node)
+                    f"{key!r} appears twice in {what} (first at {first})",
+                    self.where(key_node),
+                    self.line(key_node),
                 )
             result[key] = (key_node, value_node)
         return result
 
     def variables(self, node: yaml.Node, owner: str, others: list[Variable]) -> list[Variable]:
-        if _is_null(node):
+        if _is_empty(node, yaml.MappingNode):
             return []
         declared = {v.name: v for v in others}
         result = []
         for name, (key_node, value_node) in self.mapping(node, f"{owner}_vars").items():
             lo, hi = self.domain(value_node, name)
-            variable = make_variable(name, owner, lo, hi, self.where(key_node), declared)
+            variable = make_variable(
+                name, owner, lo, hi, self.where(key_node), declared, self.line(key_node)
+            )
             declared[name] = variable
             result.append(variable)
         return result
@@ -121,16 +234,17 @@ class _Reader:
                 return int(match.group(1)), int(match.group(2))
         elif isinstance(node, yaml.SequenceNode) and len(node.value) == 2:
             items = node.value
-            if all(isinstance(i, yaml.ScalarNode) and re.fullmatch(r"-?\d+", i.value.strip())
-                   for i in items):
+            if all(isinstance(i, yaml.ScalarNode) and _INTEGER.match(i.value) for i in items):
                 return int(items[0].value), int(items[1].value)
         raise SpecError(
-            f"the domain of {name!r} must be bool, \"lo..hi\" or [lo, hi]", self.where(node)
+            f"the domain of {name!r} must be bool, \"lo..hi\" (e.g. \"0..13\") or [lo, hi]",
+            self.where(node),
+            self.line(node),
         )
 
     def formulas(self, node: yaml.Node, section: str) -> list[Formula]:
         """A section: one formula, a list of formulas, or empty."""
-        if _is_null(node):
+        if _is_empty(node, yaml.SequenceNode):
             return []
         if isinstance(node, yaml.SequenceNode):
             return [self.formula(item, section) for item in node.value]
@@ -140,29 +254,59 @@ class _Reader:
         if not isinstance(node, yaml.ScalarNode):
             kind = "a list" if isinstance(node, yaml.SequenceNode) else "a mapping"
             raise SpecError(
-                f"{section}: expected a formula, but YAML read {kind} here; "
-                "quote the formula, e.g. \"[]<> x\" becomes \"x\"",
+                f"{section}: expected a formula, but YAML read {kind} here "
+                "('[', '{' and ': ' mean that to YAML); write the formula as a quoted string",
                 self.where(node),
+                self.line(node),
             )
-        if not node.tag.startswith(_STANDARD_TAG):
-            raise SpecError(
-                f"{section}: YAML read {node.tag!r} as a tag, not as part of a formula; "
-                f"quote the formula: \"{(node.tag + ' ' + node.value).strip()}\"",
-                self.where(node),
-            )
-        where = self.where(node)
-        if node.style in ('"', "'"):
-            where = where.shifted(1)
-        elif node.style in ("|", ">"):
-            where = Location(self.source, where.line + 1, where.column)
-        formula, warnings = parse(node.value, where)
+        locate = self.locator(node)
+        try:
+            formula, warnings = parse(node.value, locate(0), locate)
+        except SpecError as exc:
+            if node.style == '"' and "\\" in self.text[node.start_mark.index:node.end_mark.index]:
+                raise SpecError(
+                    f"{exc.message} (in a double-quoted YAML string a backslash starts an "
+                    "escape: write /\\ and \\/ in single quotes, or double the backslash)",
+                    exc.where,
+                    exc.text,
+                ) from None
+            raise
         self.warnings.extend(warnings)
         return formula
 
+    def locator(self, node: yaml.ScalarNode) -> Locator:
+        """Map offsets in a scalar's value to file places.
 
-def _is_null(node: yaml.Node) -> bool:
-    return (
-        isinstance(node, yaml.ScalarNode)
-        and node.tag == _STANDARD_TAG + "null"
-        and node.value in ("", "~", "null", "Null", "NULL")
-    ) or (isinstance(node, (yaml.SequenceNode, yaml.MappingNode)) and not node.value)
+        The value differs from its source when YAML folded lines, removed
+        indentation or quotes, or read escapes: walk both, matching each value
+        character to the next source character like it (whitespace matches
+        whitespace) and skipping source characters that have no counterpart.
+        """
+        start = node.start_mark.index
+        raw = self.text[start:node.end_mark.index]
+        if node.style in ("|", ">"):
+            j = raw.find("\n") + 1  # past the header line
+        else:
+            j = 1 if node.style in ('"', "'") else 0
+        offsets = []
+        for ch in node.value:
+            k = j
+            while k < len(raw) and not _same(ch, raw[k]) and raw[k] in _SKIPPED:
+                k += 1
+            if k < len(raw) and _same(ch, raw[k]):
+                j = k
+            offsets.append(j)
+            j += 1
+        offsets.append(j)
+        return lambda offset: self.location(start + offsets[min(offset, len(offsets) - 1)])
+
+
+def _same(value_char: str, source_char: str) -> bool:
+    return value_char == source_char or (value_char.isspace() and source_char.isspace())
+
+
+def _is_empty(node: yaml.Node, collection: type) -> bool:
+    """An empty value: nothing, ``~``, ``null``, or an empty ``collection``."""
+    if isinstance(node, yaml.ScalarNode):
+        return node.style is None and node.value in _NULLS
+    return isinstance(node, collection) and not node.value

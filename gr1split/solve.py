@@ -10,9 +10,11 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from gr1split.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
 from gr1split.bdd import make_manager
 from gr1split.decompose import Decomposition, detect
 from gr1split.encode import SymbolicGame
+from gr1split.strategy import choose_moves, ranked_moves
 from gr1split.errors import Location, SpecError
 from gr1split.spec import Spec
 
@@ -98,6 +100,39 @@ def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
           jobs: int | None = None, bdd: str | None = None, reorder: bool = True,
           max_memory: int | None = None) -> CheckResult:
     """Decide whether ``spec`` is realizable (DESIGN sections 1 to 3)."""
+    return _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy=False)[0]
+
+
+@dataclass
+class SynthResult:
+    """A verdict and, when realizable, the explicit strategy automaton."""
+
+    check: CheckResult
+    automaton: Automaton | None
+    strategy_seconds: float  # building the symbolic strategy from the rings
+    enumerate_seconds: float  # walking it into the explicit automaton
+
+
+def synthesize(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
+               jobs: int | None = None, bdd: str | None = None, reorder: bool = True,
+               max_memory: int | None = None) -> SynthResult:
+    """A winning strategy for ``spec`` as an explicit automaton (DESIGN section 4).
+
+    Uses the method :func:`check` would use; the automaton is None when the
+    spec is unrealizable.
+    """
+    result, game, plan, strategy_seconds = _solve(
+        spec, method, init, jobs, bdd, reorder, max_memory, strategy=True
+    )
+    if plan is None:
+        return SynthResult(result, None, strategy_seconds, 0.0)
+    started = time.perf_counter()
+    automaton = enumerate_automaton(game, plan, init)
+    return SynthResult(result, automaton, strategy_seconds, time.perf_counter() - started)
+
+
+def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
+    """Encode, choose the method, solve; with ``strategy`` also plan the strategy."""
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
     started = time.perf_counter()
@@ -109,10 +144,14 @@ def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
     chosen = choose_method(method, decomposition, notes, spec)
     encoded = time.perf_counter()
     games: list[dict] = []
+    plan = None
+    strategy_seconds = 0.0
     if chosen == "decompose":
         from gr1split.pool import default_jobs, solve_decomposed
 
-        run = solve_decomposed(game, decomposition.states, init, jobs or default_jobs())
+        run = solve_decomposed(
+            game, decomposition.states, init, jobs or default_jobs(), strategy=strategy
+        )
         realizable = run.realizable
         iterations = sum(r.iterations for r in run.results)
         for r in sorted(run.results, key=lambda r: (r.game.target is None, r.game.target)):
@@ -125,19 +164,25 @@ def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
             })
         if not run.chain_holds:
             notes.append("the goal chain fails: the verdict is the blocking game's")
+        if strategy and realizable:
+            plan = _decomposed_plan(game, decomposition, run)
     else:
         from gr1split.fixpoints import solve_gr1
 
-        result = solve_gr1(game, init)
+        result = solve_gr1(game, init, keep_rings=strategy)
         realizable = result.realizable
         iterations = result.iterations
+        if strategy and realizable:
+            planned = time.perf_counter()
+            plan = _monolithic_plan(game, result)
+            strategy_seconds = time.perf_counter() - planned
     finished = time.perf_counter()
-    return CheckResult(
+    check_result = CheckResult(
         realizable=realizable,
         method=chosen,
         seconds=finished - started,
         encode_seconds=encoded - started,
-        solve_seconds=finished - encoded,
+        solve_seconds=finished - encoded - strategy_seconds,
         variables={name: v.domain for name, v in spec.variables.items()},
         bdd_nodes=game.manager.node_count(),
         backend=game.manager.backend,
@@ -146,3 +191,38 @@ def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
         games=games,
         notes=notes,
     )
+    return check_result, game, plan, strategy_seconds
+
+
+def _decomposed_plan(game: SymbolicGame, decomposition: Decomposition, run) -> StrategyPlan:
+    """The merged strategy: memory k plays game A({s_k}); or B's strategy alone."""
+    legal = game.env_trans
+    if not run.chain_holds:
+        blocking = run.results[-1]
+        return StrategyPlan([[(blocking.moves & legal, 0)]], blocking.region)
+    by_target = {r.game.target: r for r in run.results}
+    count = len(decomposition.states)
+    moves = [[(by_target[k].moves & legal, k)] for k in range(count)]
+    goal_values = [_state_values(game, s) for s in decomposition.states]
+    return StrategyPlan(moves, by_target[0].region, goal_values)
+
+
+def _monolithic_plan(game: SymbolicGame, result) -> StrategyPlan:
+    """The standard GR(1) strategy: memory j chases ψj by goal j's rings.
+
+    A move that takes a goal transition (ψj, into W) moves the memory to j⊕1.
+    """
+    winning_next = game.prime(result.winning)
+    legal = game.env_trans
+    count = len(game.sys_prog)
+    moves = []
+    for j, (goal, rings) in enumerate(zip(game.sys_prog, result.rings)):
+        goal_moves = goal & winning_next
+        chosen = choose_moves(game, ranked_moves(game, rings, goal_moves=goal_moves)) & legal
+        moves.append([(chosen & goal_moves, (j + 1) % count), (chosen & ~goal_moves, j)])
+    return StrategyPlan(moves, result.winning)
+
+
+def _state_values(game: SymbolicGame, state) -> tuple:
+    """The value tuple of a single-state BDD."""
+    return StateCodec(game).values(game.bdd.pick(state, care_vars=game.state_bits), False)

@@ -11,8 +11,8 @@ true: the system wins either way.
 :func:`ranked_moves` lists the transition predicates of that order, best
 first; :func:`choose_moves` turns the list into a deterministic relation
 ``M(s, x', y')``: for every state and input, exactly one output (the least
-rank; ties broken by the least output value, bit by bit in declaration order,
-so the answer does not depend on the BDD variable order).
+rank; ties broken by the least output in value order, so the answer does not
+depend on the BDD variable order).
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ def choose_moves(game: SymbolicGame, levels: list):
             continue
         chosen = chosen | moves
         answered = answered | bdd.exist(game.sys_next, moves)
-    return least_output(game, chosen, game.sys_next)
+    return least_output(game, chosen, game.sys_next_msb_first)
 
 
 def least_output(game: SymbolicGame, relation, bits: list[str]):

@@ -1,0 +1,142 @@
+"""The explicit strategy automaton: the part of a strategy reachable from the start.
+
+A :class:`StrategyPlan` is a strategy in symbolic form: for each memory value
+m, relations ``M(s, x', y')`` (deterministic in y', already cut to the legal
+inputs) each with the memory that follows a move of it; and, for the
+decomposed solver, the goal states, where arriving at goal m with memory m
+moves the memory on to m⊕1 (DESIGN section 4). :func:`enumerate_automaton`
+walks it breadth-first from the initial nodes; nodes, and each node's
+successors, come in value order, so the same spec gives the same automaton
+whatever the BDD variable order or the number of workers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from gr1split.encode import SymbolicGame
+from gr1split.strategy import least_output
+
+
+@dataclass
+class StrategyPlan:
+    """A symbolic strategy with memory, ready to be enumerated."""
+
+    moves: list[list[tuple[object, int]]]  # per memory: (relation, memory after)
+    start: object  # states the strategy may start in (with memory 0)
+    goal_states: list[tuple] | None = None  # decomposition: arrival moves memory on
+
+
+@dataclass
+class Automaton:
+    """Nodes (state, memory) with their successors, one per legal input."""
+
+    env_vars: dict[str, str | list[int]]
+    sys_vars: dict[str, str | list[int]]
+    states: list[tuple] = field(default_factory=list)  # values, env vars then sys vars
+    memory: list[int] = field(default_factory=list)
+    next: list[list[int]] = field(default_factory=list)
+    initial: list[int] = field(default_factory=list)
+
+    @property
+    def names(self) -> list[str]:
+        return [*self.env_vars, *self.sys_vars]
+
+    def state_dict(self, node: int) -> dict:
+        return dict(zip(self.names, self.states[node]))
+
+
+class StateCodec:
+    """Converts between value tuples and bit assignments of a game."""
+
+    def __init__(self, game: SymbolicGame):
+        self.game = game
+        self.variables = list(game.spec.variables.values())
+        self.bits = [game.bits[v.name] for v in self.variables]
+
+    def values(self, assignment: dict, primed: bool) -> tuple:
+        suffix = "'" if primed else ""
+        out = []
+        for variable, bits in zip(self.variables, self.bits):
+            if variable.is_bool:
+                out.append(bool(assignment[bits[0] + suffix]))
+            else:
+                number = sum(1 << i for i, b in enumerate(bits) if assignment[b + suffix])
+                out.append(variable.lo + number)
+        return tuple(out)
+
+    def assignment(self, values: tuple) -> dict:
+        out = {}
+        for variable, bits, value in zip(self.variables, self.bits, values):
+            if variable.is_bool:
+                out[bits[0]] = bool(value)
+            else:
+                offset = value - variable.lo
+                for i, b in enumerate(bits):
+                    out[b] = bool((offset >> i) & 1)
+        return out
+
+
+def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
+    """The initial states, in value order.
+
+    ``forall-exists``: for each initial input, the least initial output
+    (value order) inside ``start``; ``all``: every state with θe ∧ θs.
+    """
+    codec = StateCodec(game)
+    bdd = game.bdd
+    n_env = len(game.spec.env_vars)
+    if init == "all":
+        states = [codec.values(a, False)
+                  for a in bdd.pick_iter(game.env_init & game.sys_init, care_vars=game.state_bits)]
+        return sorted(states)
+    choices = game.sys_init & start
+    out = []
+    for a in bdd.pick_iter(game.env_init, care_vars=game.env_bits):
+        options = least_output(game, bdd.let(a, choices), game.sys_bits_msb_first)
+        picked = bdd.pick(options, care_vars=game.sys_bits)
+        if picked is not None:
+            out.append(codec.values({**a, **picked}, False))
+    return sorted(out, key=lambda s: s[:n_env])
+
+
+def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Automaton:
+    """The automaton of ``plan`` reachable from the initial nodes."""
+    codec = StateCodec(game)
+    bdd = game.bdd
+    spec = game.spec
+    automaton = Automaton(
+        {n: v.domain for n, v in spec.env_vars.items()},
+        {n: v.domain for n, v in spec.sys_vars.items()},
+    )
+    n_env = len(spec.env_vars)
+    goals = plan.goal_states
+    next_bits = game.env_next + game.sys_next
+    index: dict[tuple, int] = {}
+
+    def node(state: tuple, memory: int) -> int:
+        if goals is not None and state == goals[memory]:
+            memory = (memory + 1) % len(goals)
+        key = (state, memory)
+        if key not in index:
+            index[key] = len(automaton.states)
+            automaton.states.append(state)
+            automaton.memory.append(memory)
+            automaton.next.append([])
+        return index[key]
+
+    for state in initial_states(game, plan.start, init):
+        automaton.initial.append(node(state, 0))
+    done = 0
+    while done < len(automaton.states):
+        current = codec.assignment(automaton.states[done])
+        memory = automaton.memory[done]
+        successors = []
+        for relation, memory_after in plan.moves[memory]:
+            answers = bdd.let(current, relation)
+            for a in bdd.pick_iter(answers, care_vars=next_bits):
+                successors.append((codec.values(a, True), memory_after))
+        successors.sort(key=lambda pair: pair[0][:n_env])
+        automaton.next[done] = [node(s, m) for s, m in successors]
+        done += 1
+    return automaton
