@@ -183,3 +183,100 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, a
     else:
         click.echo("realizable" if result.realizable else "unrealizable")
     sys.exit(0 if result.realizable else 1)
+
+
+@main.command()
+@spec_options
+@solver_options
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, allow_dash=True),
+    default=None,
+    help="Where to write the strategy (default: standard output).",
+)
+@click.option(
+    "--format",
+    "output_format",
+    type=click.Choice(["json", "dot"]),
+    default=None,
+    help="Output format (default: from the extension of -o, else json).",
+)
+@guarded
+def synth(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, output,
+          output_format):
+    """Synthesize a winning strategy for SPEC as an explicit automaton.
+
+    Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
+    SPEC is unrealizable, exits 1 and writes nothing.
+
+    \b
+    Example:
+      gr1split synth specs/grid_5x5_n2.yaml -o strategy.json
+      gr1split synth specs/grid_5x5_n2.yaml --format dot | dot -Tpng > strategy.png
+    """
+    import time
+
+    from gr1split import loader, solve, writers
+
+    report = Reporter(quiet, verbose)
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    result = solve.synthesize(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
+                              reorder=reorder)
+    for note in result.check.notes:
+        report.info(f"note: {note}")
+    if result.automaton is None:
+        click.echo(f"gr1split: {spec}: unrealizable, no strategy written", err=True)
+        sys.exit(1)
+    started = time.perf_counter()
+    text = writers.render(result.automaton, writers.format_for(output, output_format))
+    writers.write_atomically(output, text)
+    report.info(
+        f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
+        f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
+        f"strategy {result.strategy_seconds:.3f} s, "
+        f"enumerate {result.enumerate_seconds:.3f} s, "
+        f"write {time.perf_counter() - started:.3f} s"
+    )
+
+
+@main.command()
+@spec_options
+@click.argument("strategy", metavar="STRATEGY.json", type=click.Path(dir_okay=False))
+@click.option(
+    "--init",
+    type=click.Choice(["forall-exists", "all"]),
+    default="forall-exists",
+    show_default=True,
+    help="The initial-condition semantics the strategy must meet.",
+)
+@click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
+@guarded
+def verify(spec, spec_format, strategy, init, quiet):
+    """Check STRATEGY.json against SPEC on the explicit automaton.
+
+    Checks that every initial input has an initial node, that every node
+    answers every legal input, that every edge obeys the system's safety and
+    the domains, and that no fair cycle misses a guarantee. Exit 0 when all
+    hold, 1 with the first violation when not. Uses no fixpoint of the solver.
+
+    \b
+    Example:
+      gr1split synth specs/grid_5x5_n2.yaml -o s.json
+      gr1split verify specs/grid_5x5_n2.yaml s.json
+    """
+    from gr1split import loader
+    from gr1split import verify as verifier
+
+    report = Reporter(quiet, False)
+    parsed = loader.load_spec(spec, spec_format)
+    data = verifier.load_strategy(strategy, parsed)
+    verdict = verifier.verify(parsed, data, init=init, source=strategy)
+    if verdict.ok:
+        click.echo("ok")
+        report.info(f"{strategy}: the strategy is correct for {spec}")
+        sys.exit(0)
+    click.echo(f"violation: {verdict.problem}")
+    sys.exit(1)

@@ -44,7 +44,8 @@ def _run(key: int, which: GameSpec, strategy: bool) -> GameResult:
     if not result.won and not result.cancelled:
         cancel.set()
     if result.moves is not None:
-        result.moves, result.region = export([result.moves, result.region]), None
+        result.moves = export([result.moves, result.region])
+    result.region = None  # BDDs do not pickle; the table above carries it
     return result
 
 
