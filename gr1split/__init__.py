@@ -10,8 +10,17 @@ The library API, which the CLI itself uses::
 
 from gr1split.errors import RunError, SpecError
 from gr1split.loader import load_spec, parse_spec
-from gr1split.solve import CheckResult, check
+from gr1split.solve import CheckResult, SynthResult, check, synthesize
 
 __version__ = "0.1.0"
 
-__all__ = ["CheckResult", "RunError", "SpecError", "check", "load_spec", "parse_spec"]
+__all__ = [
+    "CheckResult",
+    "RunError",
+    "SpecError",
+    "SynthResult",
+    "check",
+    "load_spec",
+    "parse_spec",
+    "synthesize",
+]

@@ -50,30 +50,35 @@ class StateCodec:
     """Converts between value tuples and bit assignments of a game."""
 
     def __init__(self, game: SymbolicGame):
-        self.game = game
         self.variables = list(game.spec.variables.values())
         self.bits = [game.bits[v.name] for v in self.variables]
+        # Per variable: (is Boolean, lo, [(bit name, weight)]), for current and next bits.
+        self._layout = {
+            primed: [
+                (v.is_bool, v.lo or 0, [(b + primed, 1 << i) for i, b in enumerate(bits)])
+                for v, bits in zip(self.variables, self.bits)
+            ]
+            for primed in ("", "'")
+        }
 
     def values(self, assignment: dict, primed: bool) -> tuple:
-        suffix = "'" if primed else ""
         out = []
-        for variable, bits in zip(self.variables, self.bits):
-            if variable.is_bool:
-                out.append(bool(assignment[bits[0] + suffix]))
+        for is_bool, lo, weighted in self._layout["'" if primed else ""]:
+            if is_bool:
+                out.append(bool(assignment[weighted[0][0]]))
             else:
-                number = sum(1 << i for i, b in enumerate(bits) if assignment[b + suffix])
-                out.append(variable.lo + number)
+                out.append(lo + sum(w for name, w in weighted if assignment[name]))
         return tuple(out)
 
     def assignment(self, values: tuple) -> dict:
         out = {}
-        for variable, bits, value in zip(self.variables, self.bits, values):
-            if variable.is_bool:
-                out[bits[0]] = bool(value)
+        for (is_bool, lo, weighted), value in zip(self._layout[""], values):
+            if is_bool:
+                out[weighted[0][0]] = bool(value)
             else:
-                offset = value - variable.lo
-                for i, b in enumerate(bits):
-                    out[b] = bool((offset >> i) & 1)
+                offset = value - lo
+                for name, w in weighted:
+                    out[name] = bool(offset & w)
         return out
 
 

@@ -13,7 +13,6 @@ The fallback is never silent: :func:`make_manager` reports it through the
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,13 +27,23 @@ def cudd_available() -> bool:
     return True
 
 
+REORDER_MODES = ("auto", "always", "never")
+# Live nodes past which the "auto" mode switches CUDD's dynamic reordering on.
+# Small games run faster in the declared order (current and next bits
+# interleaved, integers most significant bit first); large ones need sifting
+# (slugs' basicEvasion: 85 s without it, 22 s with it on this machine).
+AUTO_REORDER_NODES = 50_000
+
+
 @dataclass
 class Manager:
-    """A BDD manager with the backend's fused quantifiers."""
+    """A BDD manager with the backend's fused quantifiers and reordering policy."""
 
     bdd: Any
     backend: str
     fell_back: bool = False
+    reorder: str = "auto"
+    reordering: bool = False
 
     def and_exists(self, u, v, qvars):
         if self.backend == "cudd":
@@ -52,20 +61,36 @@ class Manager:
 
     def node_count(self) -> int:
         """Live nodes in the manager."""
-        if self.backend == "cudd":
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # dd warns about a unit change in "mem"
-                return int(self.bdd.statistics()["n_nodes"])
         return len(self.bdd)
 
+    def pair(self, current: str, primed: str) -> None:
+        """Keep a bit and its next copy adjacent when CUDD reorders (autoref: no-op)."""
+        if self.backend == "cudd":
+            assert self.bdd.level_of_var(primed) == self.bdd.level_of_var(current) + 1
+            self.bdd.group({current: 2})
+
     def set_reordering(self, enabled: bool) -> None:
+        self.reordering = enabled
         self.bdd.configure(reordering=enabled)
 
+    def watch(self) -> None:
+        """In "auto" mode, switch dynamic reordering on once the BDDs grow large."""
+        if (self.reorder == "auto" and not self.reordering and self.backend == "cudd"
+                and len(self.bdd) > AUTO_REORDER_NODES):
+            self.set_reordering(True)
 
-def make_manager(backend: str | None = None, max_memory: int | None = None) -> Manager:
-    """A fresh manager; ``backend`` None means cudd when it imports."""
+
+def make_manager(backend: str | None = None, max_memory: int | None = None,
+                 reorder: str = "auto") -> Manager:
+    """A fresh manager; ``backend`` None means cudd when it imports.
+
+    ``reorder``: "always" (CUDD's dynamic reordering from the start),
+    "never", or "auto" (off until the BDDs outgrow :data:`AUTO_REORDER_NODES`).
+    """
     if backend not in (None, *BACKENDS):
         raise ValueError(f"unknown BDD backend {backend!r}; expected one of {BACKENDS}")
+    if reorder not in REORDER_MODES:
+        raise ValueError(f"unknown reordering mode {reorder!r}; expected one of {REORDER_MODES}")
     fell_back = False
     if backend in (None, "cudd"):
         if cudd_available():
@@ -75,10 +100,14 @@ def make_manager(backend: str | None = None, max_memory: int | None = None) -> M
             bdd = dd.cudd.BDD(**kwargs)
             if max_memory:
                 bdd.configure(max_memory=max_memory)
-            return Manager(bdd, "cudd")
+            manager = Manager(bdd, "cudd", reorder=reorder)
+            manager.set_reordering(reorder == "always")
+            return manager
         if backend == "cudd":
             raise RuntimeError("dd.cudd cannot be imported; use --bdd autoref")
         fell_back = True
     import dd.autoref
 
-    return Manager(dd.autoref.BDD(), "autoref", fell_back)
+    manager = Manager(dd.autoref.BDD(), "autoref", fell_back, reorder)
+    manager.set_reordering(reorder == "always")
+    return manager

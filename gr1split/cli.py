@@ -35,7 +35,7 @@ class Reporter:
         if self._console is None:
             from rich.console import Console
 
-            self._console = Console(stderr=True, highlight=False)
+            self._console = Console(stderr=True, highlight=False, soft_wrap=True)
         return self._console
 
     def info(self, text: str) -> None:
@@ -111,10 +111,11 @@ def solver_options(command):
             help="BDD backend (default: cudd, falling back to autoref).",
         ),
         click.option(
-            "--reorder/--no-reorder",
-            default=True,
+            "--reorder",
+            type=click.Choice(["auto", "always", "never"]),
+            default="auto",
             show_default=True,
-            help="Dynamic variable reordering in the BDD manager.",
+            help="CUDD's dynamic variable reordering; auto: on once the BDDs grow large.",
         ),
         click.option("-q", "--quiet", is_flag=True, help="No progress or timings on stderr."),
         click.option("-v", "--verbose", is_flag=True, help="Per-guarantee and per-game detail."),

@@ -60,17 +60,17 @@ class SymbolicGame:
     in the spec is one formula TRUE.
     """
 
-    def __init__(self, spec: Spec, manager: Manager | None = None, reorder: bool = True):
+    def __init__(self, spec: Spec, manager: Manager | None = None):
         self.spec = spec
         self.manager = manager or make_manager()
         self.bdd = self.manager.bdd
-        self.manager.set_reordering(reorder)
         self.bits: dict[str, list[str]] = {}
         for variable in spec.variables.values():
             names = [bit_name(variable, i) for i in range(bit_count(variable))]
             self.bits[variable.name] = names
             for name in reversed(names):
                 self.bdd.declare(name, name + "'")
+                self.manager.pair(name, name + "'")
         self.env_bits = [b for v in spec.env_vars for b in self.bits[v]]
         self.sys_bits = [b for v in spec.sys_vars for b in self.bits[v]]
         self.state_bits = self.env_bits + self.sys_bits
@@ -98,7 +98,6 @@ class SymbolicGame:
         self.sys_prog = [self.formula(f.tree) for f in spec.sys_prog] or [true]
         self.env_blocked = ~self.env_trans
         self.transition_assumptions = any(self.uses_next(u) for u in self.env_prog)
-        self.manager.set_reordering(reorder)
 
     # -- building -----------------------------------------------------------
 
@@ -106,7 +105,11 @@ class SymbolicGame:
         return reduce(lambda a, b: a & b, parts, self.bdd.true)
 
     def _section(self, name: str):
-        return self._conj(self.formula(f.tree) for f in self.spec.section(name))
+        parts = []
+        for f in self.spec.section(name):
+            parts.append(self.formula(f.tree))
+            self.manager.watch()
+        return self._conj(parts)
 
     def in_range(self, variable: Variable, primed: bool):
         """The bits of ``variable`` encode a value inside its range."""

@@ -38,9 +38,9 @@ class SpecError(Exception):
 
     def __str__(self) -> str:
         head = f"{self.where}: error: {self.message}"
-        if self.text is None:
+        if self.text is None or not self.text.strip():
             return head
-        return f"{head}\n    {self.text}"
+        return "\n    ".join([head, *self.text.splitlines()])
 
 
 class RunError(Exception):

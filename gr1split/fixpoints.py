@@ -108,6 +108,7 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
             y = y | x
         if y == yold:
             return Reach(y, rings, iterations, False)
+        game.manager.watch()
         if rings is not None:
             rings.y.append(y)
             rings.x.append(xs)

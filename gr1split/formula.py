@@ -205,7 +205,7 @@ class _Parser:
 
     def parse(self) -> Node:
         if self.peek().kind == "end":
-            raise self.fail("empty formula", self.peek())
+            raise SpecError("empty formula", self.locate(0), self.text)
         tree = self.binary(0)
         token = self.peek()
         if token.kind == "end":

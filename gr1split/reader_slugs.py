@@ -28,7 +28,7 @@ _SECTIONS = {
     "[ENV_LIVENESS]": "env_prog",
     "[SYS_LIVENESS]": "sys_prog",
 }
-_HEADER = re.compile(r"^\[\w+\]$")
+_HEADER = re.compile(r"^\[[^\[\]]+\]$")  # not "[]", the temporal operator
 _NAME = re.compile(r"^[^:\s]+$")
 _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\.\s*(-?\d+)\s*$")
 

@@ -26,16 +26,12 @@ _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
 _INTEGER = re.compile(r"^\s*-?\d+\s*$")
 _NULLS = ("", "~", "null", "Null", "NULL")
 
-# What YAML makes of a character that starts a plain value.
+# What YAML makes of the start of a plain value that begins a formula.
 _INDICATORS = {
     "!": "a tag",
     "&": "an anchor",
     "*": "an alias",
-    "[": "the start of a list",
-    "{": "the start of a mapping",
-    "|": "the start of a block of text",
-    ">": "the start of a block of text",
-    "%": "a directive",
+    "[]": "an empty list",
     "@": "a reserved character",
     "`": "a reserved character",
 }
@@ -49,15 +45,16 @@ _SKIPPED = " \t\r\n\\'\""
 def read_yaml(text: str, source: str) -> Spec:
     """Parse YAML spec text; ``source`` names the file in messages."""
     reader = _Reader(text, source)
-    loader = _Loader(text)
     try:
-        root = loader.get_single_node()
+        loader = _Loader(text)
+        try:
+            root = loader.get_single_node()
+        finally:
+            loader.dispose()
     except _Trap as trap:
         raise reader.trap_error(trap.event) from None
     except yaml.YAMLError as exc:
         raise reader.yaml_error(exc) from None
-    finally:
-        loader.dispose()
     if root is None:
         raise SpecError(
             "empty spec: expected a mapping with the keys 'env_vars' and 'sys_vars'",
@@ -138,52 +135,60 @@ class _Reader:
 
     def line(self, node: yaml.Node) -> str | None:
         """The source line a node starts on, shown with an error."""
-        number = node.start_mark.line
+        return self.source_line(node.start_mark.line)
+
+    def source_line(self, number: int) -> str | None:
+        """Line ``number`` (0-based) of the text; None past its end."""
         return self.lines[number] if number < len(self.lines) else None
 
     def trap_error(self, event: yaml.Event) -> SpecError:
         mark = event.start_mark
-        char = self.text[mark.index]
-        what = _INDICATORS.get(char, "a tag")
+        char = self.text[mark.index]  # "!", "&" or "*": the parser saw a tag, anchor or alias
         if isinstance(event, (yaml.ScalarEvent, yaml.AliasEvent)):
             written = self.text[mark.index:event.end_mark.index]
             advice = f"if it is a formula, quote it: {_quoted(written)}"
         else:
             advice = "a spec uses no YAML tags, anchors or aliases: remove it"
         return SpecError(
-            f"YAML reads the leading {char!r} as {what}, not as part of a formula; {advice}",
+            f"YAML reads the leading {char!r} as {_INDICATORS[char]}, not as part of a "
+            f"formula; {advice}",
             self.location(mark.index),
-            self.lines[mark.line],
+            self.source_line(mark.line),
         )
 
     def yaml_error(self, exc: yaml.YAMLError) -> SpecError:
         """Turn PyYAML's error into ours; a formula YAML misread gets the advice to quote it."""
-        marks = [m for m in (getattr(exc, "problem_mark", None), getattr(exc, "context_mark", None))
-                 if m is not None]
         if isinstance(exc, yaml.reader.ReaderError):
             return SpecError(
-                f"the character {exc.character!r} is not allowed in YAML text; remove it",
+                f"the character {chr(exc.character)!r} is not allowed in YAML text; remove it",
                 self.location(exc.position),
             )
         problem = getattr(exc, "problem", None) or str(exc)
+        marks = [m for m in (getattr(exc, "problem_mark", None), getattr(exc, "context_mark", None))
+                 if m is not None]
         for mark in marks:
-            line = self.lines[mark.line] if mark.line < len(self.lines) else ""
+            line = self.source_line(mark.line) or ""
             start = _VALUE_START.match(line).end()
             value = line[start:].split(" #", 1)[0].rstrip()
-            if value[:1] in _INDICATORS:
+            lead = next((lead for lead in _INDICATORS if value.startswith(lead)), None)
+            if lead is not None:
                 return SpecError(
-                    f"YAML reads the leading {value[0]!r} as {_INDICATORS[value[0]]}, "
-                    f"not as part of a formula; if it is a formula, quote it: "
-                    f"{_quoted(value)} (YAML: {problem})",
+                    f"YAML reads the leading {lead!r} as {_INDICATORS[lead]}, not as part of a "
+                    f"formula; if it is a formula, quote it: {_quoted(value)} (YAML: {problem})",
                     Location(self.source, mark.line + 1, start + 1),
                     line,
                 )
         if not marks:
             return SpecError(f"YAML syntax: {problem}", Location(self.source, 1, 1))
-        mark = marks[0]
-        line = self.lines[mark.line] if mark.line < len(self.lines) else None
+        mark, context = marks[0], getattr(exc, "context_mark", None)
+        if problem.startswith("but "):  # "expected a single document ... but found another"
+            problem = f"{exc.context} {problem}"
+        elif context is not None and context is not mark and exc.context:
+            problem += f" ({exc.context} at line {context.line + 1}, column {context.column + 1})"
         return SpecError(
-            f"YAML syntax: {problem}", Location(self.source, mark.line + 1, mark.column + 1), line
+            f"YAML syntax: {problem}",
+            Location(self.source, mark.line + 1, mark.column + 1),
+            self.source_line(mark.line),
         )
 
     def mapping(self, node: yaml.Node, what: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:

@@ -70,11 +70,10 @@ class CheckResult:
         return out
 
 
-def encode(spec: Spec, *, bdd: str | None = None, reorder: bool = True,
+def encode(spec: Spec, *, bdd: str | None = None, reorder: str = "auto",
            max_memory: int | None = None) -> SymbolicGame:
     """Encode a spec as a symbolic game on a fresh manager."""
-    manager = make_manager(bdd, max_memory)
-    return SymbolicGame(spec, manager, reorder=reorder)
+    return SymbolicGame(spec, make_manager(bdd, max_memory, reorder))
 
 
 def choose_method(method: str, decomposition: Decomposition, notes: list[str],
@@ -97,7 +96,7 @@ def choose_method(method: str, decomposition: Decomposition, notes: list[str],
 
 
 def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
-          jobs: int | None = None, bdd: str | None = None, reorder: bool = True,
+          jobs: int | None = None, bdd: str | None = None, reorder: str = "auto",
           max_memory: int | None = None) -> CheckResult:
     """Decide whether ``spec`` is realizable (DESIGN sections 1 to 3)."""
     return _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy=False)[0]
@@ -114,7 +113,7 @@ class SynthResult:
 
 
 def synthesize(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
-               jobs: int | None = None, bdd: str | None = None, reorder: bool = True,
+               jobs: int | None = None, bdd: str | None = None, reorder: str = "auto",
                max_memory: int | None = None) -> SynthResult:
     """A winning strategy for ``spec`` as an explicit automaton (DESIGN section 4).
 

@@ -87,6 +87,7 @@ def load_strategy(path: str, spec: Spec | None = None) -> dict:
     variables and domains must also be the spec's.
     """
     source = "<stdin>" if path == "-" else path
+    start = Location(source, 1, 1)
     try:
         if path == "-":
             raw = sys.stdin.buffer.read()
@@ -94,37 +95,18 @@ def load_strategy(path: str, spec: Spec | None = None) -> dict:
             with open(path, "rb") as stream:
                 raw = stream.read()
     except OSError as exc:
-        raise SpecError(f"cannot read the strategy: {exc.strerror}", Location(source, 1, 1)) from None
+        raise SpecError(f"cannot read the strategy: {exc.strerror}", start) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise SpecError("the strategy file is not UTF-8 text", Location(source, 1, 1)) from None
+        raise SpecError("the strategy file is not UTF-8 text", start) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise SpecError(f"JSON syntax: {exc.msg}", Location(source, exc.lineno, exc.colno)) from None
+        where = Location(source, exc.lineno, exc.colno)
+        raise SpecError(f"JSON syntax: {exc.msg}", where) from None
     _Automaton(data, source, spec)
     return data
-
-
-def _schema_error(source: str, message: str) -> SpecError:
-    return SpecError(f"not a {FORMAT} file: {message}", Location(source, 1, 1))
-
-
-def _read_domain(value, where: str, source: str) -> tuple[int, int] | None:
-    """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
-    if value == "bool":
-        return None
-    if (
-        isinstance(value, list)
-        and len(value) == 2
-        and all(type(v) is int for v in value)
-        and value[0] <= value[1]
-    ):
-        return (value[0], value[1])
-    raise _schema_error(
-        source, f"{where}: a domain is \"bool\" or [lo, hi] with integers lo <= hi, not {json.dumps(value)}"
-    )
 
 
 def _spec_domain(variable) -> tuple[int, int] | None:
@@ -143,73 +125,102 @@ def _show_value(value) -> str:
     return str(value)
 
 
+def _show_state(names: list[str], values, prime: str = "") -> str:
+    return ", ".join(f"{n}{prime}={_show_value(v)}" for n, v in zip(names, values))
+
+
 class _Automaton:
     """The checked contents of a strategy file, states as tuples.
 
     A state tuple lists the values of the env variables, then the sys
     variables, in the spec's declaration order (the file's, without a spec).
+    Every schema problem is a :class:`SpecError` at line 1, column 1 of the
+    file (the JSON parser keeps no places).
     """
 
     def __init__(self, data, source: str, spec: Spec | None):
         self.source = source
         if not isinstance(data, dict):
-            raise _schema_error(source, "the top level must be a JSON object")
+            raise self.error("the top level must be a JSON object")
         for key in _TOP_KEYS:
             if key not in data:
-                raise _schema_error(source, f"missing key {key!r}")
+                raise self.error(f"missing key {key!r}")
         if data["format"] != FORMAT:
-            raise _schema_error(source, f"\"format\" is {json.dumps(data['format'])}, expected \"{FORMAT}\"")
+            found = json.dumps(data["format"])
+            raise self.error(f"\"format\" is {found}, expected \"{FORMAT}\"")
         if type(data["version"]) is not int or data["version"] != VERSION:
-            raise _schema_error(
-                source, f"\"version\" is {json.dumps(data['version'])}; this gr1split reads version {VERSION}"
+            raise self.error(
+                f"\"version\" is {json.dumps(data['version'])}; "
+                f"this gr1split reads version {VERSION}"
             )
         declared = {}
         for owner in ("env_vars", "sys_vars"):
             table = data[owner]
             if not isinstance(table, dict):
-                raise _schema_error(source, f"{owner!r} must be an object: name -> domain")
+                raise self.error(f"{owner!r} must be an object: name -> domain")
             for name, domain in table.items():
                 if name in declared:
-                    raise _schema_error(source, f"variable {name!r} is declared in both env_vars and sys_vars")
-                declared[name] = _read_domain(domain, f"{owner}.{name}", source)
+                    raise self.error(f"variable {name!r} is in both env_vars and sys_vars")
+                declared[name] = self.domain(domain, f"{owner}.{name}")
         if spec is None:
             self.env_names = list(data["env_vars"])
             self.sys_names = list(data["sys_vars"])
         else:
-            self._compare(data, declared, spec)
+            self.compare(data, declared, spec)
             self.env_names = list(spec.env_vars)
             self.sys_names = list(spec.sys_vars)
         self.names = self.env_names + self.sys_names
         self.position = {name: k for k, name in enumerate(self.names)}
         self.domains = [declared[name] for name in self.names]
-        self._read_nodes(data["nodes"])
-        self._read_initial(data["initial"])
+        self.read_nodes(data["nodes"])
+        self.read_initial(data["initial"])
         self._ids: dict[tuple[int, ...], tuple[list[int], list]] = {}
 
-    def _compare(self, data: dict, declared: dict, spec: Spec) -> None:
+    def error(self, message: str) -> SpecError:
+        return SpecError(f"not a {FORMAT} file: {message}", Location(self.source, 1, 1))
+
+    def domain(self, value, where: str) -> tuple[int, int] | None:
+        """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
+        if value == "bool":
+            return None
+        if (
+            isinstance(value, list)
+            and len(value) == 2
+            and all(type(v) is int for v in value)
+            and value[0] <= value[1]
+        ):
+            return (value[0], value[1])
+        raise self.error(
+            f"{where}: a domain is \"bool\" or [lo, hi] with integers lo <= hi, "
+            f"not {json.dumps(value)}"
+        )
+
+    def compare(self, data: dict, declared: dict, spec: Spec) -> None:
         """The file's declarations must be the spec's, owner and domain."""
-        for owner, mine, word in (("env_vars", spec.env_vars, "input"), ("sys_vars", spec.sys_vars, "output")):
+
+        def differ(message: str) -> SpecError:
+            where = Location(self.source, 1, 1)
+            return SpecError(f"the strategy does not fit the spec: {message}", where)
+
+        sides = (("env_vars", spec.env_vars, "input"), ("sys_vars", spec.sys_vars, "output"))
+        for owner, mine, word in sides:
             for name in data[owner]:
                 if name not in spec.env_vars and name not in spec.sys_vars:
-                    raise _schema_error(self.source, f"{owner} declares {name!r}, which the spec does not declare")
+                    raise differ(f"{owner} declares {name!r}, which the spec does not declare")
                 if name not in mine:
-                    raise _schema_error(
-                        self.source, f"{owner} declares {name!r}, which is not an {word} in the spec"
-                    )
+                    raise differ(f"{owner} declares {name!r}, which is not a spec {word}")
             for name, variable in mine.items():
                 if name not in data[owner]:
-                    raise _schema_error(self.source, f"{owner} lacks the spec's {word} {name!r}")
+                    raise differ(f"{owner} lacks the spec's {word} {name!r}")
                 if declared[name] != _spec_domain(variable):
-                    raise _schema_error(
-                        self.source,
+                    raise differ(
                         f"{owner}.{name} has domain {_show_domain(declared[name])}, "
-                        f"but the spec says {_show_domain(_spec_domain(variable))}",
+                        f"but the spec says {_show_domain(_spec_domain(variable))}"
                     )
 
-    def _read_nodes(self, nodes) -> None:
-        source = self.source
+    def read_nodes(self, nodes) -> None:
         if not isinstance(nodes, list):
-            raise _schema_error(source, "\"nodes\" must be a list")
+            raise self.error("\"nodes\" must be a list")
         count = len(nodes)
         wanted = set(self.names)
         checks = []
@@ -218,62 +229,64 @@ class _Automaton:
                 checks.append((name, lambda v: type(v) is bool, "true or false"))
             else:
                 lo, hi = domain
-                checks.append(
-                    (name, lambda v, lo=lo, hi=hi: type(v) is int and lo <= v <= hi, f"an integer in {lo}..{hi}")
-                )
+                checks.append((
+                    name,
+                    lambda v, lo=lo, hi=hi: type(v) is int and lo <= v <= hi,
+                    f"an integer in {lo}..{hi}",
+                ))
         self.states: list[tuple] = []
         self.succ: list[list[int]] = []
         for k, node in enumerate(nodes):
             if not isinstance(node, dict):
-                raise _schema_error(source, f"nodes[{k}] must be an object")
+                raise self.error(f"nodes[{k}] must be an object")
             for key in _NODE_KEYS:
                 if key not in node:
-                    raise _schema_error(source, f"nodes[{k}] lacks the key {key!r}")
+                    raise self.error(f"nodes[{k}] lacks the key {key!r}")
             if type(node["id"]) is not int or node["id"] != k:
-                raise _schema_error(
-                    source, f"nodes[{k}] has id {json.dumps(node['id'])}; ids must be 0..N-1 in list order"
+                raise self.error(
+                    f"nodes[{k}] has id {json.dumps(node['id'])}; "
+                    "ids must be 0..N-1 in list order"
                 )
             if type(node["memory"]) is not int:
-                raise _schema_error(source, f"node {k}: \"memory\" must be an integer")
+                raise self.error(f"node {k}: \"memory\" must be an integer")
             state = node["state"]
             if not isinstance(state, dict):
-                raise _schema_error(source, f"node {k}: \"state\" must be an object")
+                raise self.error(f"node {k}: \"state\" must be an object")
             if len(state) != len(wanted) or not wanted.issuperset(state):
                 unknown = sorted(set(state) - wanted)
                 if unknown:
-                    raise _schema_error(source, f"node {k}: state assigns {unknown[0]!r}, which is not declared")
+                    raise self.error(f"node {k}: state assigns {unknown[0]!r}, undeclared")
                 missing = [name for name in self.names if name not in state]
-                raise _schema_error(source, f"node {k}: state lacks a value for {missing[0]!r}")
+                raise self.error(f"node {k}: state lacks a value for {missing[0]!r}")
             values = []
             for name, ok, expected in checks:
                 value = state[name]
                 if not ok(value):
-                    raise _schema_error(
-                        source, f"node {k}: {name} = {json.dumps(value)} is not {expected}"
-                    )
+                    shown = json.dumps(value)
+                    raise self.error(f"node {k}: {name} = {shown} is not {expected}")
                 values.append(value)
             self.states.append(tuple(values))
             nxt = node["next"]
             if not isinstance(nxt, list):
-                raise _schema_error(source, f"node {k}: \"next\" must be a list of node ids")
+                raise self.error(f"node {k}: \"next\" must be a list of node ids")
             for v in nxt:
                 if type(v) is not int or not 0 <= v < count:
-                    raise _schema_error(
-                        source, f"node {k}: successor {json.dumps(v)} is not a node id (0..{count - 1})"
+                    raise self.error(
+                        f"node {k}: successor {json.dumps(v)} is not a node id "
+                        f"(there are {count} nodes)"
                     )
             self.succ.append(list(nxt))
 
-    def _read_initial(self, initial) -> None:
+    def read_initial(self, initial) -> None:
         if not isinstance(initial, list):
-            raise _schema_error(self.source, "\"initial\" must be a list of node ids")
+            raise self.error("\"initial\" must be a list of node ids")
         for v in initial:
             if type(v) is not int or not 0 <= v < len(self.states):
-                raise _schema_error(
-                    self.source, f"initial node {json.dumps(v)} is not a node id (0..{len(self.states) - 1})"
+                raise self.error(
+                    f"initial node {json.dumps(v)} is not a node id "
+                    f"(there are {len(self.states)} nodes)"
                 )
         self.initial = list(initial)
-
-    # -- projections
 
     def ids(self, indices: tuple[int, ...]) -> tuple[list[int], list]:
         """Intern every node's projection on ``indices``: (id per node, key per id)."""
@@ -297,10 +310,6 @@ def _intern(rows: list[tuple], indices: tuple[int, ...]) -> tuple[list[int], lis
     if len(indices) == 1:
         keys = [(key,) for key in keys]
     return ids, keys
-
-
-def _show_state(names: list[str], values, prime: str = "") -> str:
-    return ", ".join(f"{n}{prime}={_show_value(v)}" for n, v in zip(names, values))
 
 
 # ------------------------------------------------------------------ formulas
@@ -352,6 +361,86 @@ def _predicates(spec: Spec, section: str, position: dict[str, int]) -> list[_Pre
     return [_Predicate(f, section, position) for f in spec.section(section)]
 
 
+# ------------------------------------------------------------------ inputs
+
+
+class _Inputs:
+    """The environment's inputs: every assignment x of the env variables.
+
+    Input number k is x read in mixed radix (the first variable most
+    significant, each digit the index of a value in its domain), so a set of
+    inputs is a Python int used as a bit set, and the set of inputs where one
+    variable has one value is a regular pattern built in a few big-int steps.
+    """
+
+    def __init__(self, domains: list[list]):
+        self.domains = domains
+        self.position = [{value: a for a, value in enumerate(d)} for d in domains]
+        self.strides = []
+        size = 1
+        for d in reversed(domains):
+            self.strides.append(size)
+            size *= len(d)
+        self.strides.reverse()
+        self.size = size
+        self.every = (1 << size) - 1
+        self._values: dict[tuple[int, int], int] = {}
+
+    def number(self, x: tuple) -> int:
+        return sum(p[v] * s for p, v, s in zip(self.position, x, self.strides))
+
+    def decode(self, k: int) -> tuple:
+        return tuple(d[k // s % len(d)] for d, s in zip(self.domains, self.strides))
+
+    @staticmethod
+    def numbers(mask: int):
+        """The members of a bit set, in increasing order."""
+        while mask:
+            low = mask & -mask
+            yield low.bit_length() - 1
+            mask ^= low
+
+    def having(self, i: int, a: int) -> int:
+        """The inputs whose variable i has its a-th value."""
+        key = (i, a)
+        if key not in self._values:
+            stride, period = self.strides[i], self.strides[i] * len(self.domains[i])
+            pattern = ((1 << stride) - 1) << (a * stride)  # the first period
+            periods, total = 1, self.size // period
+            while periods < total:
+                more = min(periods, total - periods)
+                pattern |= (pattern & ((1 << (more * period)) - 1)) << (periods * period)
+                periods += more
+            self._values[key] = pattern
+        return self._values[key]
+
+    def where(self, indices: tuple[int, ...], test) -> int:
+        """The inputs whose values at ``indices`` (env positions) pass ``test``."""
+        if not indices:
+            return self.every if test(()) else 0
+        good, bad = [], []
+        for values in itertools.product(*(self.domains[i] for i in indices)):
+            (good if test(values) else bad).append(values)
+        if not good or not bad:
+            return self.every if good else 0
+
+        def combined(rows):
+            union = 0
+            for values in rows:
+                cell = self.every
+                for i, v in zip(indices, values):
+                    cell &= self.having(i, self.position[i][v])
+                union |= cell
+            return union
+
+        return self.every & ~combined(bad) if len(bad) <= len(good) else combined(good)
+
+
+def _lowest(mask: int) -> int:
+    """The least member of a non-empty bit set."""
+    return (mask & -mask).bit_length() - 1
+
+
 # ------------------------------------------------------------------ the check
 
 
@@ -362,7 +451,8 @@ class _Violation(Exception):
         self.problem = problem
 
 
-def verify(spec: Spec, data: dict, init: str = "forall-exists", source: str = "<strategy>") -> Verdict:
+def verify(spec: Spec, data: dict, init: str = "forall-exists",
+           source: str = "<strategy>") -> Verdict:
     """Check the strategy ``data`` (parsed JSON) against ``spec``; see the module doc.
 
     A schema problem (including declarations that differ from the spec's) is
@@ -376,7 +466,7 @@ def verify(spec: Spec, data: dict, init: str = "forall-exists", source: str = "<
     try:
         checker = _Checker(spec, auto)
         checker.initial(init)
-        legal = checker.inputs()
+        legal = checker.inputs_answered()
         checker.safety()
         checker.liveness(legal)
     except _Violation as v:
@@ -398,106 +488,106 @@ class _Checker:
         self.sys_safety = _predicates(spec, "sys_safety", pos)
         self.env_prog = _predicates(spec, "env_prog", pos)
         self.sys_prog = _predicates(spec, "sys_prog", pos)
-        env_domains = [
-            [False, True] if d is None else range(d[0], d[1] + 1) for d in auto.domains[: self.n_env]
+        values = [
+            [False, True] if d is None else list(range(d[0], d[1] + 1)) for d in auto.domains
         ]
-        sys_domains = [
-            [False, True] if d is None else range(d[0], d[1] + 1) for d in auto.domains[self.n_env:]
-        ]
-        self.sys_values = sys_domains
-        # Every input x (env values, in declaration order), numbered.
-        self.inputs_all = list(itertools.product(*env_domains))
-        self.input_index = {x: k for k, x in enumerate(self.inputs_all)}
+        self.inputs = _Inputs(values[: self.n_env])
+        self.sys_values = values[self.n_env:]
+        numbers: dict[tuple, int] = {}  # input number per env part seen
+        self.node_input = []  # the input each node carries, by number
+        for state in auto.states:
+            x = state[: self.n_env]
+            if x not in numbers:
+                numbers[x] = self.inputs.number(x)
+            self.node_input.append(numbers[x])
 
-    def show_input(self, x: tuple) -> str:
-        return _show_state(self.auto.env_names, x, "'")
+    def show_input(self, k: int) -> str:
+        return _show_state(self.auto.env_names, self.inputs.decode(k), "'")
 
     # -- 1. initial
 
     def initial(self, init: str) -> None:
-        auto = self.auto
+        auto, inputs = self.auto, self.inputs
         for u in auto.initial:
             state = auto.states[u]
             for pred in self.env_init + self.sys_init:
                 if not pred.on_state(state):
                     raise _Violation("init", f"initial {auto.show(u)} violates {pred}")
+        allowed = inputs.every  # θe, as a set of inputs
+        for pred in self.env_init:
+            allowed &= inputs.where(pred.cur, pred.value)
         if init == "forall-exists":
-            have = {auto.states[u][: self.n_env] for u in auto.initial}
-            for x in self.inputs_all:
-                if x not in have and all(p.on_state(x) for p in self.env_init):
+            have = 0
+            for u in auto.initial:
+                have |= 1 << self.node_input[u]
+            missing = allowed & ~have
+            if missing:
+                x = inputs.decode(_lowest(missing))
+                raise _Violation(
+                    "init",
+                    f"the initial input {_show_state(auto.env_names, x)} satisfies env_init, "
+                    "but no initial node has it",
+                )
+            return
+        have = {auto.states[u] for u in auto.initial}
+        for k in inputs.numbers(allowed):
+            x = inputs.decode(k)
+            for y in itertools.product(*self.sys_values):
+                state = x + y
+                if state not in have and all(p.on_state(state) for p in self.sys_init):
                     raise _Violation(
                         "init",
-                        f"the initial input {_show_state(auto.env_names, x)} satisfies env_init, "
-                        "but no initial node has it",
+                        f"the state {_show_state(auto.names, state)} satisfies env_init and "
+                        "sys_init, but no initial node has it (--init all)",
                     )
-        else:
-            have = {auto.states[u] for u in auto.initial}
-            for x in self.inputs_all:
-                if not all(p.on_state(x) for p in self.env_init):
-                    continue
-                for y in itertools.product(*self.sys_values):
-                    state = x + y
-                    if state not in have and all(p.on_state(state) for p in self.sys_init):
-                        raise _Violation(
-                            "init",
-                            f"the state {_show_state(auto.names, state)} satisfies env_init and "
-                            "sys_init, but no initial node has it (--init all)",
-                        )
 
     # -- 2. inputs
 
-    def legal_inputs(self):
-        """Per node, the legal inputs as a bit set over :attr:`inputs_all`."""
-        auto = self.auto
-        everything = (1 << len(self.inputs_all)) - 1
-        masks = [everything] * len(auto.states)
+    def legal_inputs(self) -> list[int]:
+        """Per node, the inputs ρe allows there, as a bit set (see :class:`_Inputs`)."""
+        auto, inputs = self.auto, self.inputs
+        constant = inputs.every  # the formulas that read no current value
+        varying = []
         for pred in self.env_safety:
+            if not pred.cur:
+                constant &= inputs.where(pred.nxt, lambda x, pred=pred: pred.value((), x))
+                continue
             cids, ckeys = auto.ids(pred.cur)
-            nids, nkeys = _intern(self.inputs_all, pred.nxt)  # primed env vars only
-            per_cur: dict[int, int] = {}
-            for u, c in enumerate(cids):
-                mask = per_cur.get(c)
-                if mask is None:
-                    mask = 0
-                    ckey = ckeys[c]
-                    holds = [pred.value(ckey, nkey) for nkey in nkeys]
-                    for k, n in enumerate(nids):
-                        if holds[n]:
-                            mask |= 1 << k
-                    per_cur[c] = mask
-                masks[u] &= mask
+            allowed = [
+                inputs.where(pred.nxt, lambda x, pred=pred, key=key: pred.value(key, x))
+                for key in ckeys
+            ]
+            varying.append((cids, allowed))
+        masks = [constant] * len(auto.states)
+        for cids, allowed in varying:
+            masks = [mask & allowed[c] for mask, c in zip(masks, cids)]
         return masks
 
-    def inputs(self) -> list[int]:
+    def inputs_answered(self) -> list[int]:
         """Check 2; returns the legal-input bit set of every node."""
         auto = self.auto
-        n_env = self.n_env
-        index = self.input_index
-        node_input = [index[s[:n_env]] for s in auto.states]
-        self.node_input = node_input
+        node_input = self.node_input
         legal = self.legal_inputs()
         for u, vs in enumerate(auto.succ):
             seen = 0
             first = {}
             for v in vs:
-                bit = 1 << node_input[v]
-                if seen & bit:
-                    x = auto.states[v][:n_env]
-                    other = first[node_input[v]]
+                k = node_input[v]
+                if k in first:
                     raise _Violation(
                         "inputs",
-                        f"{auto.show(u)} has two successors for the input {self.show_input(x)}: "
-                        f"nodes {other} and {v} (the automaton must be deterministic)",
+                        f"{auto.show(u)} has two successors for the input {self.show_input(k)}: "
+                        f"nodes {first[k]} and {v} (the automaton must be deterministic)",
                     )
-                seen |= bit
-                first[node_input[v]] = v
+                first[k] = v
+                seen |= 1 << k
             missing = legal[u] & ~seen
             if missing:
-                k = (missing & -missing).bit_length() - 1
+                k = _lowest(missing)
                 raise _Violation(
                     "inputs",
-                    f"{auto.show(u)} does not answer the legal input "
-                    f"{self.show_input(self.inputs_all[k])}: no successor carries it",
+                    f"{auto.show(u)} does not answer the legal input {self.show_input(k)}: "
+                    "no successor carries it",
                 )
         return legal
 
@@ -532,30 +622,40 @@ class _Checker:
         if worst is not None:
             u, pos, pred = worst
             v = auto.succ[u][pos]
-            x = auto.states[v][: self.n_env]
             raise _Violation(
                 "safety",
-                f"the edge from {auto.show(u)} to {auto.show(v)} (input {self.show_input(x)}) "
+                f"the edge from {auto.show(u)} to {auto.show(v)} "
+                f"(input {self.show_input(self.node_input[v])}) "
                 f"violates {pred}",
             )
 
     # -- 4. liveness
 
-    def edge_labels(self, preds: list[_Predicate], succ: list[list[int]]) -> list[list[int]]:
-        """Per edge of ``succ``, the bit set of the predicates that hold on it."""
+    def edge_labels(self, succ: list[list[int]]) -> list[list[int]]:
+        """Per edge of ``succ``, the bit set of the liveness formulas that hold on it.
+
+        Bit i is φi (i < m), bit m + j is ψj. A state formula is evaluated
+        once per distinct projection of a node and labels all its out-edges;
+        a transition formula is evaluated once per distinct projected edge.
+        """
         auto = self.auto
-        labels = [[0] * len(vs) for vs in succ]
+        preds = self.env_prog + self.sys_prog
+        at_node = [0] * len(succ)
         for bit_no, pred in enumerate(preds):
+            if pred.primed:
+                continue
             bit = 1 << bit_no
             cids, ckeys = auto.ids(pred.cur)
+            holds = [pred.value(key) for key in ckeys]
+            for u, c in enumerate(cids):
+                if holds[c]:
+                    at_node[u] |= bit
+        labels = [[at_node[u]] * len(vs) for u, vs in enumerate(succ)]
+        for bit_no, pred in enumerate(preds):
             if not pred.primed:
-                at = [pred.value(key) for key in ckeys]
-                for u, vs in enumerate(succ):
-                    if vs and at[cids[u]]:
-                        row = labels[u]
-                        for pos in range(len(vs)):
-                            row[pos] |= bit
                 continue
+            bit = 1 << bit_no
+            cids, ckeys = auto.ids(pred.cur)
             nids, nkeys = auto.ids(pred.nxt)
             width = len(nkeys)
             table: dict[int, bool] = {}
@@ -572,38 +672,44 @@ class _Checker:
         return labels
 
     def liveness(self, legal: list[int]) -> None:
-        """Check 4, per strongly connected part, on the legal edges."""
+        """Check 4, per strongly connected part, on the legal edges.
+
+        A fair cycle avoiding ψj lies in a fair strongly connected part of the
+        whole graph, so only those parts are searched again, one guarantee at
+        a time, without the edges where the guarantee holds.
+        """
         if not self.sys_prog:
             return  # one guarantee TRUE: holds on every edge
         auto = self.auto
         node_input = self.node_input
-        succ = [[v for v in vs if legal[u] >> node_input[v] & 1] for u, vs in enumerate(auto.succ)]
-        phi = self.edge_labels(self.env_prog, succ)
-        psi = self.edge_labels(self.sys_prog, succ)
-        all_phi = (1 << len(self.env_prog)) - 1
-        for part, psi_seen in _fair_parts(None, succ, phi, psi, all_phi, 0):
+        succ = [
+            [v for v in vs if legal[u] >> node_input[v] & 1] for u, vs in enumerate(auto.succ)
+        ]
+        m = len(self.env_prog)
+        graph = _Graph(succ, self.edge_labels(succ), (1 << m) - 1)
+        for part, seen in graph.fair_parts(range(len(succ)), 0):
             for j, goal in enumerate(self.sys_prog):
-                bit = 1 << j
-                if psi_seen & bit:
-                    inner = _fair_parts(part, succ, phi, psi, all_phi, bit)
+                bit = 1 << (m + j)
+                bad = part  # ψj holds nowhere in the part: the part itself
+                if seen & bit:
+                    inner = graph.fair_parts(part, bit)
                     if not inner:
                         continue
                     bad = inner[0][0]
-                else:
-                    bad = part
-                raise _Violation("liveness", self.describe_cycle(bad, succ, phi, psi, bit, goal))
+                cycle = graph.fair_cycle(bad, bit)
+                raise _Violation("liveness", self.describe(bad, cycle, goal))
 
-    def describe_cycle(self, part: list[int], succ, phi, psi, bit: int, goal: _Predicate) -> str:
-        auto = self.auto
-        cycle = _fair_cycle(part, succ, phi, psi, len(self.env_prog), bit)
-        shown = " -> ".join(str(u) for u in cycle[:24]) + (" -> ..." if len(cycle) > 24 else "")
+    def describe(self, part: list[int], cycle: list[int], goal: _Predicate) -> str:
+        shown = " -> ".join(str(u) for u in cycle[:24])
+        if len(cycle) > 24:
+            shown += " -> ..."
         fair = (
             "on which every env_prog assumption holds somewhere"
             if self.env_prog
             else "(env_prog is empty, so every cycle is fair)"
         )
         return (
-            f"the guarantee {goal} never holds on a cycle {fair}: {auto.show(cycle[0])} "
+            f"the guarantee {goal} never holds on a cycle {fair}: {self.auto.show(cycle[0])} "
             f"lies on the cycle {shown}, inside a strongly connected part of "
             f"{len(part)} node(s) where the play can stay forever"
         )
@@ -612,157 +718,137 @@ class _Checker:
 # ------------------------------------------------------------------ graphs
 
 
-def _tarjan(adj: list[list[int]]) -> tuple[list[int], int]:
-    """Strongly connected components, iteratively: (component per node, count)."""
-    n = len(adj)
-    index = [-1] * n
-    low = [0] * n
-    on_stack = [False] * n
-    comp = [-1] * n
-    stack: list[int] = []
-    counter = 0
-    count = 0
-    for root in range(n):
-        if index[root] != -1:
-            continue
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on_stack[root] = True
-        work = [(root, iter(adj[root]))]
-        while work:
-            v, successors = work[-1]
-            for w in successors:
-                if index[w] == -1:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on_stack[w] = True
-                    work.append((w, iter(adj[w])))
-                    break
-                if on_stack[w] and index[w] < low[v]:
-                    low[v] = index[w]
-            else:
-                work.pop()
-                if work:
-                    u = work[-1][0]
-                    if low[v] < low[u]:
-                        low[u] = low[v]
-                if low[v] == index[v]:
-                    while True:
-                        w = stack.pop()
-                        on_stack[w] = False
-                        comp[w] = count
-                        if w == v:
-                            break
-                    count += 1
-    return comp, count
+class _Graph:
+    """An edge-labelled graph and strongly connected parts of its subgraphs.
 
-
-def _subgraph(members, succ, phi, psi, drop: int):
-    """Local adjacency and labels of the graph on ``members`` minus the edges in ``drop``.
-
-    ``members`` None is every node, unrenamed. An edge is dropped when its ψ
-    label meets ``drop``.
+    ``succ[u]`` lists u's successors, ``label[u][k]`` is the bit set of the
+    edge to ``succ[u][k]``; the bits in ``fair`` are the assumptions. The
+    work arrays of Tarjan's algorithm are allocated once and reset after each
+    search, so searching many small parts costs only their size.
     """
-    if members is None and drop == 0:
-        return list(range(len(succ))), succ, phi, psi
-    if members is None:
-        members = list(range(len(succ)))
-    local = {u: i for i, u in enumerate(members)}
-    adj, lphi, lpsi = [], [], []
-    for u in members:
-        a, p, q = [], [], []
-        for v, pm, qm in zip(succ[u], phi[u], psi[u]):
-            if qm & drop:
+
+    def __init__(self, succ: list[list[int]], label: list[list[int]], fair: int):
+        n = len(succ)
+        self.succ = succ
+        self.label = label
+        self.fair = fair
+        self.index = [-1] * n
+        self.low = [0] * n
+        self.on_stack = [False] * n
+        self.comp = [-1] * n  # a component number, unique over all searches
+        self.mark = [0] * n  # which subgraph a node is in
+        self.marks = 0
+        self.comps = 0
+
+    def components(self, nodes, drop: int) -> list[list[int]]:
+        """Tarjan's algorithm, iterative, on ``nodes`` minus the edges meeting ``drop``."""
+        succ, label = self.succ, self.label
+        index, low, on_stack = self.index, self.low, self.on_stack
+        comp, mark = self.comp, self.mark
+        self.marks += 1
+        tag = self.marks
+        for u in nodes:
+            mark[u] = tag
+        stack: list[int] = []
+        found: list[list[int]] = []
+        counter = 0
+        for root in nodes:
+            if index[root] != -1:
                 continue
-            i = local.get(v)
-            if i is not None:
-                a.append(i)
-                p.append(pm)
-                q.append(qm)
-        adj.append(a)
-        lphi.append(p)
-        lpsi.append(q)
-    return members, adj, lphi, lpsi
+            index[root] = low[root] = counter
+            counter += 1
+            stack.append(root)
+            on_stack[root] = True
+            work = [(root, zip(succ[root], label[root]))]
+            while work:
+                v, edges = work[-1]
+                for w, bits in edges:
+                    if bits & drop or mark[w] != tag:
+                        continue
+                    if index[w] == -1:
+                        index[w] = low[w] = counter
+                        counter += 1
+                        stack.append(w)
+                        on_stack[w] = True
+                        work.append((w, zip(succ[w], label[w])))
+                        break
+                    if on_stack[w] and index[w] < low[v]:
+                        low[v] = index[w]
+                else:
+                    work.pop()
+                    if work:
+                        u = work[-1][0]
+                        if low[v] < low[u]:
+                            low[u] = low[v]
+                    if low[v] == index[v]:
+                        part = []
+                        while True:
+                            w = stack.pop()
+                            on_stack[w] = False
+                            comp[w] = self.comps
+                            part.append(w)
+                            if w == v:
+                                break
+                        self.comps += 1
+                        found.append(part)
+        for u in nodes:
+            index[u] = -1
+        return found
 
+    def fair_parts(self, nodes, drop: int) -> list[tuple[list[int], int]]:
+        """The fair strongly connected parts of ``nodes`` minus the edges meeting ``drop``.
 
-def _fair_parts(members, succ, phi, psi, all_phi: int, drop: int) -> list[tuple[list[int], int]]:
-    """The fair strongly connected parts of a subgraph (see :func:`_subgraph`).
+        A part is fair when it has an inner edge and every assumption holds
+        on some inner edge. Returns (its nodes, sorted; the union of its
+        inner edges' labels), ordered by least node.
+        """
+        succ, label, comp = self.succ, self.label, self.comp
+        out = []
+        for part in self.components(nodes, drop):
+            c = comp[part[0]]
+            inner = False
+            seen = 0
+            for u in part:
+                for w, bits in zip(succ[u], label[u]):
+                    if comp[w] == c and not bits & drop:
+                        inner = True
+                        seen |= bits
+            if inner and seen & self.fair == self.fair:
+                out.append((sorted(part), seen))
+        out.sort(key=lambda item: item[0][0])
+        return out
 
-    A part is fair when it has an inner edge and every assumption (every bit
-    of ``all_phi``) holds on some inner edge. Returns, ordered by least node,
-    (its nodes, the union of its inner edges' ψ labels).
-    """
-    members, adj, lphi, lpsi = _subgraph(members, succ, phi, psi, drop)
-    comp, count = _tarjan(adj)
-    has_edge = [False] * count
-    phi_seen = [0] * count
-    psi_seen = [0] * count
-    for i, vs in enumerate(adj):
-        c = comp[i]
-        for w, pm, qm in zip(vs, lphi[i], lpsi[i]):
-            if comp[w] == c:
-                has_edge[c] = True
-                phi_seen[c] |= pm
-                psi_seen[c] |= qm
-    fair = {c for c in range(count) if has_edge[c] and phi_seen[c] & all_phi == all_phi}
-    if not fair:
-        return []
-    parts: dict[int, list[int]] = {c: [] for c in fair}
-    for i, c in enumerate(comp):
-        if c in parts:
-            parts[c].append(members[i])
-    found = [(sorted(nodes), psi_seen[c]) for c, nodes in parts.items()]
-    found.sort(key=lambda item: item[0][0])
-    return found
+    def fair_cycle(self, part: list[int], drop: int) -> list[int]:
+        """A cycle in a fair part (edges meeting ``drop`` left out) that takes an
+        edge for each assumption; it starts and ends at the part's least node."""
+        inside = set(part)
+        succ, label = self.succ, self.label
 
+        def edges(u):
+            for w, bits in zip(succ[u], label[u]):
+                if w in inside and not bits & drop:
+                    yield w, bits
 
-def _fair_cycle(part: list[int], succ, phi, psi, m: int, drop: int) -> list[int]:
-    """A cycle inside a fair part that takes an edge for each assumption.
+        def path(a, b):
+            """A shortest path a .. b of such edges (just [a] when a == b)."""
+            parent = {a: None}
+            queue = deque([a])
+            while queue and b not in parent:
+                u = queue.popleft()
+                for w, _ in edges(u):
+                    if w not in parent:
+                        parent[w] = u
+                        queue.append(w)
+            out = [b]
+            while out[-1] != a:
+                out.append(parent[out[-1]])
+            return out[::-1]
 
-    Only edges inside ``part`` whose ψ label misses ``drop`` are used. The
-    cycle starts at the part's least node and returns to it.
-    """
-    inside = set(part)
-
-    def allowed(u):
-        for v, pm, qm in zip(succ[u], phi[u], psi[u]):
-            if v in inside and not qm & drop:
-                yield v, pm
-
-    def path(a, b):
-        """Nodes a..b (a shortest path of allowed edges, a == b allowed)."""
-        if a == b:
-            return [a]
-        parent = {a: None}
-        queue = deque([a])
-        while queue:
-            u = queue.popleft()
-            for v, _ in allowed(u):
-                if v not in parent:
-                    parent[v] = u
-                    if v == b:
-                        out = [b]
-                        while out[-1] != a:
-                            out.append(parent[out[-1]])
-                        return out[::-1]
-                    queue.append(v)
-        raise AssertionError("not strongly connected")
-
-    start = part[0]
-    # Edges to take: one per assumption, or any inner edge when there are none.
-    wanted = []
-    for i in range(max(m, 1)):
-        bit = 1 << i if m else 0
-        for u in part:
-            edge = next(((u, v) for v, pm in allowed(u) if not bit or pm & bit), None)
-            if edge:
-                wanted.append(edge)
-                break
-    cycle = [start]
-    for a, b in wanted:
-        cycle += path(cycle[-1], a)[1:]
-        cycle.append(b)
-    cycle += path(cycle[-1], start)[1:]
-    return cycle
+        wanted = [1 << i for i in range(self.fair.bit_length())] or [0]
+        cycle = [part[0]]
+        for bit in wanted:
+            a, b = next((u, w) for u in part for w, bits in edges(u) if not bit or bits & bit)
+            cycle += path(cycle[-1], a)[1:]
+            cycle.append(b)
+        cycle += path(cycle[-1], part[0])[1:]
+        return cycle
