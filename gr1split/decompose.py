@@ -142,16 +142,19 @@ def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = Fal
     start_steps = _StartSteps(game, start)
     needs_init = which.target == 0
 
+    stopped_by_cancel = []
+
     def done(y) -> bool:
         if cancelled():
+            stopped_by_cancel.append(True)
             return True
         if not start_steps.reaches(y):
             return False
         return not needs_init or game.initially_winning(y, which.init)
 
     result: Reach = reach(game, target, keep_rings=strategy, stop=done, on_ring=on_ring)
-    elapsed = time.perf_counter() - started
-    if result.stopped_early and cancelled():
+    if stopped_by_cancel:
+        elapsed = time.perf_counter() - started
         return GameResult(which, False, None, elapsed, result.iterations, True)
     won = result.stopped_early or start_steps.reaches(result.value)
     covered = game.initially_winning(result.value, which.init) if needs_init else None

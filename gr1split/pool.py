@@ -8,7 +8,8 @@ and so is its answer (verdicts, seconds, iterations); for ``synth`` the answer
 also carries the game's strategy and region as a node table
 (:mod:`gr1split.bddio`), which the parent rebuilds in its own manager.
 
-Scheduling (DESIGN section 3): the n chain games run first, in parallel. The
+Scheduling (DESIGN section 3): the n chain games run first, in parallel once
+they prove big enough to pay for the pool (:func:`solve_decomposed`). The
 blocking game is needed only when some chain game fails; the first failure
 sets a cancel flag that the other chain games read after every ring (``W = B``
 whatever they would find), and the blocking game then runs alone.
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import time
 from dataclasses import dataclass, field
 
 from gr1split.bddio import export, restore
@@ -27,6 +29,12 @@ from gr1split.encode import SymbolicGame
 # Games built in this process, by key, with the cancel flag of their run;
 # forked workers inherit the table.
 _BUILT: dict[int, tuple[SymbolicGame, list, object]] = {}
+
+
+# How long the chain games run in-process before the rest go to the pool. The
+# pool's fixed cost here (importing joblib, forking, tearing down) is about
+# 0.2 s, so work shorter than this is done sooner without it.
+SERIAL_BUDGET_SECONDS = 0.25
 
 
 def default_jobs() -> int:
@@ -56,28 +64,39 @@ class DecomposedRun:
     realizable: bool
     chain_holds: bool
     results: list[GameResult] = field(default_factory=list)
+    workers: int = 1  # processes that played the chain games (1: in-process)
 
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                      strategy: bool = False) -> DecomposedRun:
-    """Decide realizability by the n+1 games, with ``jobs`` worker processes.
+    """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
-    With ``strategy`` every game played returns its strategy and region.
+    The pool must pay for itself: the chain games start in-process, and only
+    when they have taken :data:`SERIAL_BUDGET_SECONDS` without finishing is
+    the game under way cancelled and it and the rest handed to the pool. Small
+    specs never start one; large ones lose at most the budget. With
+    ``strategy`` every game played returns its strategy and region.
     """
     chain = [GameSpec(t, init) for t in range(len(states))]
-    if jobs <= 1 or len(chain) == 1:
-        results = []
-        for which in chain:
-            results.append(play(game, states, which, strategy=strategy))
-            if not results[-1].won:
-                break
-    else:
-        results = _in_pool(game, states, chain, min(jobs, len(chain)), strategy)
+    deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
+    over_budget = (lambda: time.perf_counter() > deadline) if jobs > 1 else (lambda: False)
+    results: list[GameResult] = []
+    workers = 1
+    for position, which in enumerate(chain):
+        result = play(game, states, which, strategy=strategy, cancelled=over_budget)
+        if result.cancelled:
+            rest = chain[position:]
+            workers = min(jobs, len(rest))
+            results += _in_pool(game, states, rest, workers, strategy)
+            break
+        results.append(result)
+        if not result.won:
+            break
     if any(not r.won and not r.cancelled for r in results):
         blocking = play(game, states, GameSpec(None, init), strategy=strategy)
-        return DecomposedRun(blocking.won, False, results + [blocking])
+        return DecomposedRun(blocking.won, False, results + [blocking], workers)
     first = next(r for r in results if r.game.target == 0)
-    return DecomposedRun(bool(first.init_covered), True, results)
+    return DecomposedRun(bool(first.init_covered), True, results, workers)
 
 
 def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,

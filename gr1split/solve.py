@@ -37,6 +37,7 @@ class CheckResult:
     iterations: int
     decomposition: Decomposition
     games: list[dict] = field(default_factory=list)
+    workers: int = 1  # processes that played the decomposed games
     notes: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict:
@@ -64,6 +65,7 @@ class CheckResult:
         }
         if self.method == "decompose":
             out["games"] = len(self.games)
+            out["workers"] = self.workers
             out["game_results"] = self.games
         if self.notes:
             out["notes"] = self.notes
@@ -143,6 +145,7 @@ def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
     chosen = choose_method(method, decomposition, notes, spec)
     encoded = time.perf_counter()
     games: list[dict] = []
+    workers = 1
     plan = None
     strategy_seconds = 0.0
     if chosen == "decompose":
@@ -161,6 +164,7 @@ def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
                 "seconds": round(r.seconds, 6),
                 "iterations": r.iterations,
             })
+        workers = run.workers
         if not run.chain_holds:
             notes.append("the goal chain fails: the verdict is the blocking game's")
         if strategy and realizable:
@@ -188,6 +192,7 @@ def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
         iterations=iterations,
         decomposition=decomposition,
         games=games,
+        workers=workers,
         notes=notes,
     )
     return check_result, game, plan, strategy_seconds

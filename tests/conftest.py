@@ -40,3 +40,17 @@ def run_cli():
         return result.exit_code, result.stdout, result.stderr
 
     return run
+
+
+@pytest.fixture(scope="module")
+def eager_pool():
+    """Hand the decomposed games to the process pool at once, however small.
+
+    Without it, games that finish within the serial budget never reach the
+    pool, and the tests with 2 jobs would not exercise it.
+    """
+    from gr1split import pool
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(pool, "SERIAL_BUDGET_SECONDS", 0.0)
+        yield

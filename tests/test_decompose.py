@@ -10,6 +10,8 @@ import pytest
 
 import gr1split
 
+pytestmark = pytest.mark.usefixtures("eager_pool")
+
 HEADER = "env_vars: {x: bool}\nsys_vars: {y: bool}\n"
 
 CORNERS = {
@@ -94,7 +96,7 @@ def test_detection_counts_states_and_merges_repeats():
 def test_decompose_json_reports_games():
     spec = gr1split.parse_spec(CORNERS["repeated goals, reachable"][0], "yaml", "g.yaml")
     data = gr1split.check(spec, method="decompose", jobs=2).to_json()
-    assert data["method"] == "decompose" and data["games"] == 2
+    assert data["method"] == "decompose" and data["games"] == 2 and data["workers"] == 2
     for game in data["game_results"]:
         assert game["seconds"] >= 0 and game["iterations"] > 0
 
@@ -105,3 +107,11 @@ def test_decompose_refuses_non_singleton(run_cli, tmp_path):
     code, _, stderr = run_cli("check", "--method", "decompose", str(path))
     assert code == 2
     assert f"{path}:3:" in stderr and "not a singleton" in stderr and "2 states" in stderr
+
+
+def test_small_games_stay_in_process(monkeypatch):
+    from gr1split import pool
+
+    monkeypatch.setattr(pool, "SERIAL_BUDGET_SECONDS", 60.0)
+    spec = gr1split.parse_spec(CORNERS["repeated goals, reachable"][0], "yaml", "g.yaml")
+    assert gr1split.check(spec, method="decompose", jobs=2).workers == 1

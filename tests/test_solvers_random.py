@@ -8,12 +8,16 @@ them), so the front end is cross-checked too.
 
 from __future__ import annotations
 
+import pytest
+
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import gr1split
 from tests.explicit import solve
 from tests.randspec import specs
+
+pytestmark = pytest.mark.usefixtures("eager_pool")
 
 SETTINGS = settings(
     max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow]

@@ -23,6 +23,8 @@ from tests.conftest import CONFORMANCE, SPECS, conformance_rows
 from tests.explicit import solve
 from tests.randspec import specs
 
+pytestmark = pytest.mark.usefixtures("eager_pool")
+
 SETTINGS = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 REALIZABLE = [(n, i) for n, i, v in conformance_rows() if v == "realizable"]
 
