@@ -30,6 +30,14 @@ class Reporter:
         self.verbose = verbose and not quiet
         self._console = None
 
+    def progress(self):
+        """A live progress view on a terminal; nothing otherwise or with -q."""
+        from gr1split.progress import LiveProgress, NoProgress
+
+        if self.quiet or not sys.stderr.isatty():
+            return NoProgress()
+        return LiveProgress(self.console)
+
     @property
     def console(self):
         if self._console is None:
@@ -78,6 +86,27 @@ def spec_options(command):
     return click.argument("spec", metavar="SPEC", type=click.Path(allow_dash=True))(command)
 
 
+class MemorySize(click.ParamType):
+    """A size in bytes, with an optional K, M or G suffix (powers of 1024)."""
+
+    name = "size"
+    _UNITS = {"": 1, "K": 1024, "M": 1024**2, "G": 1024**3}
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int):
+            return value
+        text = str(value).strip().upper().removesuffix("B")
+        unit = text[-1:] if text[-1:] in "KMG" else ""
+        number = text[: len(text) - len(unit)]
+        try:
+            size = int(float(number) * self._UNITS[unit])
+        except ValueError:
+            self.fail(f"{value!r} is not a size such as 512M or 4G", param, ctx)
+        if size < 16 * 1024**2:
+            self.fail("the memory limit must be at least 16M", param, ctx)
+        return size
+
+
 def solver_options(command):
     """The options that choose how the game is solved."""
     options = [
@@ -117,6 +146,20 @@ def solver_options(command):
             show_default=True,
             help="CUDD's dynamic variable reordering; auto: on once the BDDs grow large.",
         ),
+        click.option(
+            "--timeout",
+            type=click.FloatRange(min=0, min_open=True),
+            default=None,
+            metavar="SECONDS",
+            help="Stop after SECONDS (exit 3), workers and all.",
+        ),
+        click.option(
+            "--max-memory",
+            type=MemorySize(),
+            default=None,
+            metavar="SIZE",
+            help="Memory limit for CUDD, e.g. 512M or 4G (exit 3 when exceeded).",
+        ),
         click.option("-q", "--quiet", is_flag=True, help="No progress or timings on stderr."),
         click.option("-v", "--verbose", is_flag=True, help="Per-guarantee and per-game detail."),
     ]
@@ -142,7 +185,8 @@ def main():
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
 @guarded
-def check(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, as_json):
+def check(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memory, quiet,
+          verbose, as_json):
     """Decide whether SPEC is realizable.
 
     Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
@@ -157,7 +201,10 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, a
     parsed = loader.load_spec(spec, spec_format)
     for warning in parsed.warnings:
         report.info(str(warning))
-    result = solve.check(parsed, method=method, init=init, jobs=jobs, bdd=bdd, reorder=reorder)
+    with report.progress() as progress:
+        result = solve.check(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
+                             reorder=reorder, timeout=timeout, max_memory=max_memory,
+                             progress=progress)
     for note in result.notes:
         report.info(f"note: {note}")
     for goal in result.decomposition.goals:
@@ -204,8 +251,8 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, a
     help="Output format (default: from the extension of -o, else json).",
 )
 @guarded
-def synth(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, output,
-          output_format):
+def synth(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memory, quiet,
+          verbose, output, output_format):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
     Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
@@ -224,8 +271,10 @@ def synth(spec, spec_format, method, init, jobs, bdd, reorder, quiet, verbose, o
     parsed = loader.load_spec(spec, spec_format)
     for warning in parsed.warnings:
         report.info(str(warning))
-    result = solve.synthesize(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
-                              reorder=reorder)
+    with report.progress() as progress:
+        result = solve.synthesize(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
+                                  reorder=reorder, timeout=timeout, max_memory=max_memory,
+                                  progress=progress)
     for note in result.check.notes:
         report.info(f"note: {note}")
     if result.automaton is None:

@@ -83,8 +83,10 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
     y = bdd.false
     rings = Rings([y], [[]]) if keep_rings or bound is not None else None
     iterations = 0
+    ring = 0
     while True:
         yold = y
+        ring += 1
         if separated:
             unless = base | game.cpre(y)
         else:
@@ -115,7 +117,7 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
         if bound is not None and y == bound.y[-1]:
             return Reach(y, rings, iterations, False)
         if on_ring is not None:
-            on_ring(len(rings.y) - 1 if rings else iterations)
+            on_ring(ring)
         if stop is not None and stop(y):
             return Reach(y, rings, iterations, True)
 
@@ -139,7 +141,7 @@ class GR1Result:
 
 
 def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
-              keep_rings: bool = False) -> GR1Result:
+              keep_rings: bool = False, progress=None) -> GR1Result:
     """W = νZ. AND_j μY. OR_i νX. cpreT((ψj ∧ Z') ∨ Y' ∨ (¬φi ∧ X')), then the init test.
 
     Z shrinks from TRUE and every Z contains W, so as soon as a Z fails the
@@ -149,6 +151,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
     fixpoint sooner, and each goal's fixpoint starts from the bounds its rings
     gave in the previous Z iteration (see :func:`reach`). In the last
     iteration Z is W throughout, so its rings are the strategy's.
+    ``progress``, when given, hears of every ring (see :mod:`gr1split.progress`).
     """
     bdd = game.bdd
     z = bdd.true
@@ -159,7 +162,12 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
         zold = z
         z_iterations += 1
         for j, goal in enumerate(game.sys_prog):
-            result = reach(game, bdd.false, goal, z, keep_rings=True, bound=previous[j])
+            on_ring = None
+            if progress is not None:
+                def on_ring(ring, name=f"goal {j + 1}", status=f"Z iteration {z_iterations}"):
+                    progress.game(name, status, ring, len(bdd))
+            result = reach(game, bdd.false, goal, z, keep_rings=True, bound=previous[j],
+                           on_ring=on_ring)
             iterations += result.iterations
             previous[j] = result.rings
             z = z & result.value

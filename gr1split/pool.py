@@ -25,10 +25,12 @@ from dataclasses import dataclass, field
 from gr1split.bddio import export, restore
 from gr1split.decompose import GameResult, GameSpec, play
 from gr1split.encode import SymbolicGame
+from gr1split.progress import NoProgress
+from gr1split.supervise import Board, GameFailed, watching
 
-# Games built in this process, by key, with the cancel flag of their run;
-# forked workers inherit the table.
-_BUILT: dict[int, tuple[SymbolicGame, list, object]] = {}
+# Games built in this process, by key, with the cancel flag and the board of
+# their run; forked workers inherit the table.
+_BUILT: dict[int, tuple[SymbolicGame, list, object, Board]] = {}
 
 
 # How long the chain games run in-process before the rest go to the pool. The
@@ -45,16 +47,33 @@ def default_jobs() -> int:
     return os.cpu_count() or 1
 
 
-def _run(key: int, which: GameSpec, strategy: bool) -> GameResult:
-    """The worker's task: play one game of a game built before the fork."""
-    game, states, cancel = _BUILT[key]
-    result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set)
-    if not result.won and not result.cancelled:
-        cancel.set()
-    if result.moves is not None:
-        result.moves = export([result.moves, result.region])
-    result.region = None  # BDDs do not pickle; the table above carries it
+def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
+    """The worker's task: play one game of a game built before the fork.
+
+    Any exception becomes a :class:`GameFailed` that names the game.
+    """
+    game, states, cancel, board = _BUILT[key]
+    board.start(slot)
+    try:
+        result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set,
+                      on_ring=lambda ring: board.ring(slot, ring, len(game.bdd)))
+        if not result.won and not result.cancelled:
+            cancel.set()
+        if result.moves is not None:
+            result.moves = export([result.moves, result.region])
+        result.region = None  # BDDs do not pickle; the table above carries it
+    except Exception as exc:
+        raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
+    finally:
+        board.finish(slot)
     return result
+
+
+def describe_failure(exc: BaseException) -> str:
+    """A one-line reason, with CUDD's out-of-memory answer said plainly."""
+    if isinstance(exc, MemoryError) or "NULL" in str(exc):
+        return "out of memory (the BDD manager could not allocate a node; see --max-memory)"
+    return f"{type(exc).__name__}: {exc}"
 
 
 @dataclass
@@ -68,48 +87,66 @@ class DecomposedRun:
 
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
-                     strategy: bool = False) -> DecomposedRun:
+                     strategy: bool = False, progress=None) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
     The pool must pay for itself: the chain games start in-process, and only
     when they have taken :data:`SERIAL_BUDGET_SECONDS` without finishing is
     the game under way cancelled and it and the rest handed to the pool. Small
     specs never start one; large ones lose at most the budget. With
-    ``strategy`` every game played returns its strategy and region.
+    ``strategy`` every game played returns its strategy and region;
+    ``progress`` hears of every ring (see :mod:`gr1split.progress`).
     """
+    progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
     deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
     over_budget = (lambda: time.perf_counter() > deadline) if jobs > 1 else (lambda: False)
     results: list[GameResult] = []
     workers = 1
     for position, which in enumerate(chain):
-        result = play(game, states, which, strategy=strategy, cancelled=over_budget)
+        result = _play_here(game, states, which, strategy, progress, over_budget)
         if result.cancelled:
             rest = chain[position:]
             workers = min(jobs, len(rest))
-            results += _in_pool(game, states, rest, workers, strategy)
+            results += _in_pool(game, states, rest, workers, strategy, progress)
             break
         results.append(result)
         if not result.won:
             break
     if any(not r.won and not r.cancelled for r in results):
-        blocking = play(game, states, GameSpec(None, init), strategy=strategy)
+        blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
         return DecomposedRun(blocking.won, False, results + [blocking], workers)
     first = next(r for r in results if r.game.target == 0)
     return DecomposedRun(bool(first.init_covered), True, results, workers)
 
 
+def _play_here(game, states, which: GameSpec, strategy: bool, progress,
+               cancelled=lambda: False) -> GameResult:
+    """Play one game in this process, reporting its rings."""
+
+    def on_ring(ring: int) -> None:
+        progress.game(which.name, "running", ring, len(game.bdd))
+
+    result = play(game, states, which, strategy=strategy, on_ring=on_ring, cancelled=cancelled)
+    if not result.cancelled:
+        progress.game(which.name, "done", 0, len(game.bdd))
+    return result
+
+
 def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
-             strategy: bool) -> list[GameResult]:
+             strategy: bool, progress) -> list[GameResult]:
+    """Play ``chain`` in a forked joblib pool, watched for lost workers."""
     from joblib import Parallel, delayed, parallel_config
 
     context = multiprocessing.get_context("fork")
     key = id(game)
-    _BUILT[key] = (game, states, context.Event())
+    board = Board(context, [which.name for which in chain])
+    _BUILT[key] = (game, states, context.Event(), board)
     try:
-        with parallel_config(backend="multiprocessing", context=context):
+        with watching(board, progress), parallel_config(backend="multiprocessing",
+                                                        context=context):
             results = Parallel(n_jobs=jobs)(
-                delayed(_run)(key, which, strategy) for which in chain
+                delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
             )
     finally:
         del _BUILT[key]

@@ -8,6 +8,7 @@ returns a :class:`CheckResult` that the CLI prints as a line or as JSON.
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from gr1split.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
@@ -15,7 +16,9 @@ from gr1split.bdd import make_manager
 from gr1split.decompose import Decomposition, detect
 from gr1split.encode import SymbolicGame
 from gr1split.strategy import choose_moves, ranked_moves
-from gr1split.errors import Location, SpecError
+from gr1split.supervise import time_limit
+from gr1split.errors import Location, RunError, SpecError
+from gr1split.progress import NoProgress
 from gr1split.spec import Spec
 
 METHODS = ("auto", "monolithic", "decompose")
@@ -97,11 +100,28 @@ def choose_method(method: str, decomposition: Decomposition, notes: list[str],
     return "monolithic"
 
 
-def check(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
-          jobs: int | None = None, bdd: str | None = None, reorder: str = "auto",
-          max_memory: int | None = None) -> CheckResult:
-    """Decide whether ``spec`` is realizable (DESIGN sections 1 to 3)."""
-    return _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy=False)[0]
+@dataclass(frozen=True)
+class Options:
+    """How to solve: the options ``check`` and ``synthesize`` share."""
+
+    method: str = "auto"
+    init: str = "forall-exists"
+    jobs: int | None = None  # None: $GR1SPLIT_JOBS, else the CPU count
+    bdd: str | None = None  # None: cudd, falling back to autoref
+    reorder: str = "auto"
+    max_memory: int | None = None  # bytes, passed to CUDD
+    timeout: float | None = None  # seconds for the whole run
+    progress: object | None = None  # a sink of gr1split.progress
+
+
+def check(spec: Spec, **options) -> CheckResult:
+    """Decide whether ``spec`` is realizable (DESIGN sections 1 to 3).
+
+    Keyword options are the fields of :class:`Options`.
+    """
+    settings = Options(**options)
+    with _guarded_run(settings):
+        return _solve(spec, settings, strategy=False)[0]
 
 
 @dataclass
@@ -114,35 +134,50 @@ class SynthResult:
     enumerate_seconds: float  # walking it into the explicit automaton
 
 
-def synthesize(spec: Spec, *, method: str = "auto", init: str = "forall-exists",
-               jobs: int | None = None, bdd: str | None = None, reorder: str = "auto",
-               max_memory: int | None = None) -> SynthResult:
+def synthesize(spec: Spec, **options) -> SynthResult:
     """A winning strategy for ``spec`` as an explicit automaton (DESIGN section 4).
 
     Uses the method :func:`check` would use; the automaton is None when the
-    spec is unrealizable.
+    spec is unrealizable. Keyword options are the fields of :class:`Options`.
     """
-    result, game, plan, strategy_seconds = _solve(
-        spec, method, init, jobs, bdd, reorder, max_memory, strategy=True
-    )
-    if plan is None:
-        return SynthResult(result, None, strategy_seconds, 0.0)
-    started = time.perf_counter()
-    automaton = enumerate_automaton(game, plan, init)
-    return SynthResult(result, automaton, strategy_seconds, time.perf_counter() - started)
+    settings = Options(**options)
+    with _guarded_run(settings):
+        result, game, plan, strategy_seconds = _solve(spec, settings, strategy=True)
+        if plan is None:
+            return SynthResult(result, None, strategy_seconds, 0.0)
+        started = time.perf_counter()
+        automaton = enumerate_automaton(game, plan, settings.init)
+        return SynthResult(result, automaton, strategy_seconds, time.perf_counter() - started)
 
 
-def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
+@contextmanager
+def _guarded_run(settings: Options):
+    """The time limit, and CUDD's out-of-memory answer turned into a RunError."""
+    from gr1split.pool import describe_failure
+
+    with time_limit(settings.timeout):
+        try:
+            yield
+        except (MemoryError, ValueError) as exc:
+            if isinstance(exc, ValueError) and "NULL" not in str(exc):
+                raise
+            raise RunError(describe_failure(exc)) from None
+
+
+def _solve(spec: Spec, settings: Options, strategy: bool):
     """Encode, choose the method, solve; with ``strategy`` also plan the strategy."""
+    init = settings.init
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
+    progress = settings.progress or NoProgress()
     started = time.perf_counter()
-    game = encode(spec, bdd=bdd, reorder=reorder, max_memory=max_memory)
+    game = encode(spec, bdd=settings.bdd, reorder=settings.reorder,
+                  max_memory=settings.max_memory)
     notes = []
     if game.manager.fell_back:
         notes.append("dd.cudd is not available: using the slower dd.autoref backend")
     decomposition = detect(game)
-    chosen = choose_method(method, decomposition, notes, spec)
+    chosen = choose_method(settings.method, decomposition, notes, spec)
     encoded = time.perf_counter()
     games: list[dict] = []
     workers = 1
@@ -151,9 +186,9 @@ def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
     if chosen == "decompose":
         from gr1split.pool import default_jobs, solve_decomposed
 
-        run = solve_decomposed(
-            game, decomposition.states, init, jobs or default_jobs(), strategy=strategy
-        )
+        run = solve_decomposed(game, decomposition.states, init,
+                               settings.jobs or default_jobs(), strategy=strategy,
+                               progress=progress)
         realizable = run.realizable
         iterations = sum(r.iterations for r in run.results)
         for r in sorted(run.results, key=lambda r: (r.game.target is None, r.game.target)):
@@ -172,7 +207,7 @@ def _solve(spec, method, init, jobs, bdd, reorder, max_memory, strategy):
     else:
         from gr1split.fixpoints import solve_gr1
 
-        result = solve_gr1(game, init, keep_rings=strategy)
+        result = solve_gr1(game, init, keep_rings=strategy, progress=progress)
         realizable = result.realizable
         iterations = result.iterations
         if strategy and realizable:

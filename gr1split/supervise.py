@@ -1,0 +1,136 @@
+"""Watching a run: the board of game states, lost workers, the time limit.
+
+The :class:`Board` lives in shared memory created before the pool forks, so
+every worker writes its game's pid, ring and BDD size where the parent can
+read them. While the pool runs, :func:`watching` polls the board from a
+thread: it forwards progress, and when a worker that was playing a game is
+gone (killed, out of memory) it interrupts the main thread, which is waiting
+inside joblib, with :class:`WorkerLost`; joblib then terminates the pool.
+:func:`time_limit` interrupts the main thread the same way when a run's time
+is up. Interrupting only the main thread is what Python's signals allow, so
+both need the run to be on the main thread (the CLI's is); elsewhere they are
+not armed.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+from contextlib import contextmanager
+from pathlib import Path
+
+from gr1split.errors import RunError
+
+PENDING, RUNNING, DONE = 0, 1, 2
+_FIELDS = 4  # pid, phase, ring, nodes
+
+
+class WorkerLost(RunError):
+    """A worker process died while it was playing a game."""
+
+
+class GameFailed(RunError):
+    """A game raised an exception in a worker."""
+
+
+class TimeLimit(RunError):
+    """The run's time limit was reached."""
+
+
+class Board:
+    """Per-game status in shared memory: pid, phase, ring, BDD nodes."""
+
+    def __init__(self, context, names: list[str]):
+        self.names = names
+        self._cells = context.Array("q", len(names) * _FIELDS, lock=False)
+
+    def start(self, slot: int) -> None:
+        self._cells[slot * _FIELDS] = os.getpid()
+        self._cells[slot * _FIELDS + 1] = RUNNING
+
+    def ring(self, slot: int, ring: int, nodes: int) -> None:
+        self._cells[slot * _FIELDS + 2] = ring
+        self._cells[slot * _FIELDS + 3] = nodes
+
+    def finish(self, slot: int) -> None:
+        self._cells[slot * _FIELDS + 1] = DONE
+
+    def rows(self) -> list[tuple[str, int, int, int, int]]:
+        """(name, pid, phase, ring, nodes) for every game."""
+        cells = self._cells[:]
+        return [
+            (name, *cells[slot * _FIELDS:(slot + 1) * _FIELDS])
+            for slot, name in enumerate(self.names)
+        ]
+
+
+def _alive(pid: int) -> bool:
+    """Whether a process exists and is not a zombie (Linux /proc)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return fields[0] not in ("Z", "X")
+
+
+def _on_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def watching(board: Board, progress=None, interval: float = 0.05):
+    """Poll ``board`` while the pool runs; raise :class:`WorkerLost` on a dead worker."""
+    if not _on_main_thread():
+        yield
+        return
+    lost: list[str] = []
+    stop = threading.Event()
+    main = threading.main_thread().ident
+
+    def interrupt(signum, frame):
+        # When the run is already ending (Ctrl-C, the time limit), the pool is
+        # being torn down and its workers die for that reason, not this one.
+        if sys.exc_info()[0] is None:
+            raise WorkerLost(lost[0] if lost else "a worker process was lost")
+
+    def poll():
+        while not stop.wait(interval):
+            for name, pid, phase, ring, nodes in board.rows():
+                if progress is not None and phase != PENDING:
+                    progress.game(name, "done" if phase == DONE else "running", ring, nodes)
+                if phase == RUNNING and pid and not _alive(pid):
+                    lost.append(f"the worker playing game {name} (pid {pid}) died "
+                                "(killed, or out of memory)")
+                    signal.pthread_kill(main, signal.SIGUSR1)
+                    return
+
+    previous = signal.signal(signal.SIGUSR1, interrupt)
+    watcher = threading.Thread(target=poll, name="gr1split-watch", daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        watcher.join()
+        signal.signal(signal.SIGUSR1, previous if previous is not None else signal.SIG_DFL)
+
+
+@contextmanager
+def time_limit(seconds: float | None):
+    """Raise :class:`TimeLimit` in the main thread after ``seconds`` (None: no limit)."""
+    if seconds is None or not _on_main_thread():
+        yield
+        return
+
+    def expire(signum, frame):
+        raise TimeLimit(f"the time limit of {seconds:g} s was reached")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous if previous is not None else signal.SIG_DFL)

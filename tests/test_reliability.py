@@ -1,0 +1,164 @@
+"""Faults and limits: killed and failing workers, the time limit, Ctrl-C, memory.
+
+The process tests run the real command line in a subprocess on a 40x40
+gridworld with 12 goals whose games take seconds, so that the pool is under way when the
+test strikes. Every test checks that no worker outlives the run.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import gr1split
+from gr1split.errors import RunError
+from tests.conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "scripts"))
+from gridworld import gridworld, to_yaml  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def big_grid(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("grid") / "grid_40.yaml"
+    path.write_text(to_yaml(gridworld(40, 0.1, 12, 1)))
+    return path
+
+
+def pool_workers(pid: int) -> set[int]:
+    """The forked pool workers of ``pid``: its children with its command line.
+
+    (joblib also starts a resource tracker, a child with another command line.)
+    """
+    try:
+        command = Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return set()
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+                same = (entry / "cmdline").read_bytes() == command
+            except OSError:
+                continue
+            if same and int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                found.add(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+def run_and_strike(args: list[str], strike, wait_for_workers: bool = True):
+    """Start the CLI, call ``strike(process, workers)`` once the pool runs, collect."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "gr1split", *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    workers: set[int] = set()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and process.poll() is None:
+        workers |= pool_workers(process.pid)
+        if len(workers) >= 2 or not wait_for_workers:
+            time.sleep(0.3)
+            workers |= pool_workers(process.pid)
+            strike(process, sorted(workers))
+            break
+        time.sleep(0.02)
+    stdout, stderr = process.communicate(timeout=60)
+    return process.returncode, stdout, stderr, workers
+
+
+def assert_no_orphans(workers: set[int]):
+    time.sleep(0.2)
+    assert workers, "the pool never started: the test proves nothing"
+    assert not [pid for pid in workers if alive(pid)]
+
+
+def test_killed_worker_stops_the_run(big_grid, tmp_path):
+    out = tmp_path / "strategy.json"
+    code, stdout, stderr, workers = run_and_strike(
+        ["synth", "--jobs", "2", str(big_grid), "-o", str(out)],
+        lambda process, pids: os.kill(pids[0], signal.SIGKILL),
+    )
+    assert code == 3, stderr
+    assert "died" in stderr and "game chain" in stderr
+    assert "Traceback" not in stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    assert_no_orphans(workers)
+
+
+def test_timeout_exits_3_without_orphans(big_grid, tmp_path):
+    out = tmp_path / "strategy.json"
+    code, stdout, stderr, workers = run_and_strike(
+        ["synth", "--jobs", "2", "--timeout", "6", str(big_grid), "-o", str(out)],
+        lambda process, pids: None,
+    )
+    assert code == 3 and "time limit" in stderr and stdout == ""
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    assert_no_orphans(workers)
+
+
+def test_ctrl_c_exits_130_without_orphans(big_grid):
+    code, stdout, stderr, workers = run_and_strike(
+        ["check", "--jobs", "2", str(big_grid)],
+        # A terminal's Ctrl-C reaches the whole process group, workers included.
+        lambda process, pids: os.killpg(process.pid, signal.SIGINT),
+    )
+    assert code == 130 and "interrupted" in stderr and "Traceback" not in stderr
+    assert_no_orphans(workers)
+
+
+def test_failing_worker_names_its_game(monkeypatch):
+    from gr1split import pool
+
+    real_play = pool.play
+
+    def play(game, states, which, **kwargs):
+        if which.target == 1:
+            raise RuntimeError("injected fault")
+        return real_play(game, states, which, **kwargs)
+
+    monkeypatch.setattr(pool, "SERIAL_BUDGET_SECONDS", 0.0)
+    monkeypatch.setattr(pool, "play", play)  # forked workers inherit the patch
+    spec = gr1split.load_spec(ROOT / "specs" / "grid_8x8_n4.yaml")
+    with pytest.raises(RunError, match="game chain 2 failed in a worker: RuntimeError: injected"):
+        gr1split.check(spec, jobs=2)
+
+
+def test_memory_limit_exits_3(run_cli, tmp_path):
+    # y' = x' between two 24-bit variables stored one after the other: the
+    # BDD of the comparison has about 2**24 nodes in this order.
+    path = tmp_path / "blowup.yaml"
+    path.write_text('env_vars: {x: "0..16777215"}\nsys_vars: {y: "0..16777215"}\n'
+                    'sys_safety: "y\' = x\'"\n')
+    code, stdout, stderr = run_cli("check", "--reorder", "never", "--max-memory", "64M", str(path))
+    assert code == 3 and "out of memory" in stderr and stdout == ""
+
+
+def test_live_progress_draws_each_game():
+    from rich.console import Console
+
+    from gr1split.progress import LiveProgress
+
+    screen = io.StringIO()
+    console = Console(file=screen, force_terminal=True, width=100)
+    with LiveProgress(console) as progress:
+        progress.game("chain 1", "running", 3, 1234)
+        progress.game("chain 2", "done", 5, 4321)
+        time.sleep(0.4)
+    text = screen.getvalue()
+    assert "chain 1" in text and "1,234" in text and "chain 2" in text
