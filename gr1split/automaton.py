@@ -51,35 +51,33 @@ class StateCodec:
 
     def __init__(self, game: SymbolicGame):
         self.variables = list(game.spec.variables.values())
-        self.bits = [game.bits[v.name] for v in self.variables]
-        # Per variable: (is Boolean, lo, [(bit name, weight)]), for current and next bits.
-        self._layout = {
+        bits = [game.bits[v.name] for v in self.variables]
+        self._lows = [v.lo or 0 for v in self.variables]
+        self._booleans = [i for i, v in enumerate(self.variables) if v.is_bool]
+        # (bit name, variable position, weight), for current and for next bits.
+        self._weights = {
             primed: [
-                (v.is_bool, v.lo or 0, [(b + primed, 1 << i) for i, b in enumerate(bits)])
-                for v, bits in zip(self.variables, self.bits)
+                (b + primed, position, 1 << i)
+                for position, names in enumerate(bits)
+                for i, b in enumerate(names)
             ]
             for primed in ("", "'")
         }
 
     def values(self, assignment: dict, primed: bool) -> tuple:
-        out = []
-        for is_bool, lo, weighted in self._layout["'" if primed else ""]:
-            if is_bool:
-                out.append(bool(assignment[weighted[0][0]]))
-            else:
-                out.append(lo + sum(w for name, w in weighted if assignment[name]))
+        out = self._lows.copy()
+        for name, position, weight in self._weights["'" if primed else ""]:
+            if assignment[name]:
+                out[position] += weight
+        for position in self._booleans:
+            out[position] = bool(out[position])
         return tuple(out)
 
     def assignment(self, values: tuple) -> dict:
-        out = {}
-        for (is_bool, lo, weighted), value in zip(self._layout[""], values):
-            if is_bool:
-                out[weighted[0][0]] = bool(value)
-            else:
-                offset = value - lo
-                for name, w in weighted:
-                    out[name] = bool(offset & w)
-        return out
+        return {
+            name: bool((values[position] - self._lows[position]) & weight)
+            for name, position, weight in self._weights[""]
+        }
 
 
 def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
@@ -133,14 +131,15 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
     for state in initial_states(game, plan.start, init):
         automaton.initial.append(node(state, 0))
     done = 0
-    while done < len(automaton.states):
-        current = codec.assignment(automaton.states[done])
-        memory = automaton.memory[done]
+    states, memories, pick_iter, let, values = (
+        automaton.states, automaton.memory, bdd.pick_iter, bdd.let, codec.values
+    )
+    while done < len(states):
+        current = codec.assignment(states[done])
         successors = []
-        for relation, memory_after in plan.moves[memory]:
-            answers = bdd.let(current, relation)
-            for a in bdd.pick_iter(answers, care_vars=next_bits):
-                successors.append((codec.values(a, True), memory_after))
+        for relation, memory_after in plan.moves[memories[done]]:
+            for a in pick_iter(let(current, relation), care_vars=next_bits):
+                successors.append((values(a, True), memory_after))
         successors.sort(key=lambda pair: pair[0][:n_env])
         automaton.next[done] = [node(s, m) for s, m in successors]
         done += 1

@@ -147,6 +147,14 @@ def solver_options(command):
             help="CUDD's dynamic variable reordering; auto: on once the BDDs grow large.",
         ),
         click.option(
+            "--scheduler",
+            envvar="GR1SPLIT_SCHEDULER",
+            default=None,
+            metavar="ADDRESS",
+            help="Run the decomposed games on this dask.distributed scheduler "
+            "(tcp://host:port; also $GR1SPLIT_SCHEDULER). Needs gr1split[dask].",
+        ),
+        click.option(
             "--timeout",
             type=click.FloatRange(min=0, min_open=True),
             default=None,
@@ -185,8 +193,8 @@ def main():
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
 @guarded
-def check(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memory, quiet,
-          verbose, as_json):
+def check(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeout, max_memory,
+          quiet, verbose, as_json):
     """Decide whether SPEC is realizable.
 
     Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
@@ -204,7 +212,7 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memo
     with report.progress() as progress:
         result = solve.check(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
                              reorder=reorder, timeout=timeout, max_memory=max_memory,
-                             progress=progress)
+                             progress=progress, scheduler=scheduler)
     for note in result.notes:
         report.info(f"note: {note}")
     for goal in result.decomposition.goals:
@@ -251,8 +259,8 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memo
     help="Output format (default: from the extension of -o, else json).",
 )
 @guarded
-def synth(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memory, quiet,
-          verbose, output, output_format):
+def synth(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeout, max_memory,
+          quiet, verbose, output, output_format):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
     Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
@@ -274,7 +282,7 @@ def synth(spec, spec_format, method, init, jobs, bdd, reorder, timeout, max_memo
     with report.progress() as progress:
         result = solve.synthesize(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
                                   reorder=reorder, timeout=timeout, max_memory=max_memory,
-                                  progress=progress)
+                                  progress=progress, scheduler=scheduler)
     for note in result.check.notes:
         report.info(f"note: {note}")
     if result.automaton is None:

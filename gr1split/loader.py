@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -25,37 +26,49 @@ def format_of(path: str) -> str:
 
 
 def decode(data: bytes, source: str) -> str:
-    """UTF-8 text of a spec; a byte that is not UTF-8 is an input error at its place."""
+    """UTF-8 text of a spec; a NUL or a byte that is not UTF-8 is an input error at its place.
+
+    Of the two, the one that comes first in the file is reported.
+    """
+    nul = data.find(b"\x00")
     try:
         text = data.decode("utf-8")
+        bad = -1
     except UnicodeDecodeError as exc:
-        before = data[: exc.start].decode("utf-8", errors="replace")
-        line = before.count("\n") + 1
-        column = len(before) - (before.rfind("\n") + 1) + 1
+        text, bad = None, exc.start
+    if nul != -1 and (bad == -1 or nul < bad):
         raise SpecError(
-            f"the file is not UTF-8 text (byte 0x{data[exc.start]:02x})",
-            Location(source, line, column),
-        ) from None
-    if "\x00" in text:
-        before = text[: text.index("\x00")]
+            "the file holds a NUL byte: it is not a text spec", _place(data[:nul], source)
+        )
+    if bad != -1:
         raise SpecError(
-            "the file holds a NUL byte: it is not a text spec",
-            Location(source, before.count("\n") + 1, len(before) - before.rfind("\n")),
+            f"the file is not UTF-8 text (byte 0x{data[bad]:02x})", _place(data[:bad], source)
         )
     return text.removeprefix("\ufeff")
+
+
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
+def _place(before: bytes, source: str) -> Location:
+    """The place just after ``before``, lines counted as an editor counts them."""
+    text = before.decode("utf-8", errors="replace").removeprefix("\ufeff")
+    breaks = list(_LINE_BREAK.finditer(text))
+    start = breaks[-1].end() if breaks else 0
+    return Location(source, len(breaks) + 1, len(text) - start + 1)
 
 
 def parse_spec(text: str, spec_format: str, source: str = "<string>") -> Spec:
     """Parse spec text in the given format (``"yaml"`` or ``"slugs"``)."""
     if spec_format == "yaml":
-        from gr1split.reader_yaml import read_yaml
-
-        return read_yaml(text, source)
-    if spec_format == "slugs":
-        from gr1split.reader_slugs import read_slugs
-
-        return read_slugs(text, source)
-    raise ValueError(f"unknown spec format {spec_format!r}; expected one of {FORMATS}")
+        from gr1split.reader_yaml import read_yaml as read
+    elif spec_format == "slugs":
+        from gr1split.reader_slugs import read_slugs as read
+    else:
+        raise ValueError(f"unknown spec format {spec_format!r}; expected one of {FORMATS}")
+    spec = read(text, source)
+    spec.text, spec.format = text, spec_format
+    return spec
 
 
 def load_spec(path: str | Path, spec_format: str | None = None) -> Spec:

@@ -87,7 +87,8 @@ class DecomposedRun:
 
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
-                     strategy: bool = False, progress=None) -> DecomposedRun:
+                     strategy: bool = False, progress=None,
+                     scheduler: str | None = None) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
     The pool must pay for itself: the chain games start in-process, and only
@@ -95,20 +96,31 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     the game under way cancelled and it and the rest handed to the pool. Small
     specs never start one; large ones lose at most the budget. With
     ``strategy`` every game played returns its strategy and region;
-    ``progress`` hears of every ring (see :mod:`gr1split.progress`).
+    ``progress`` hears of every ring (see :mod:`gr1split.progress`). With a
+    ``scheduler`` address the chain games all go to that Dask cluster.
     """
     progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
-    deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
-    over_budget = (lambda: time.perf_counter() > deadline) if jobs > 1 else (lambda: False)
+    if scheduler is not None:
+        deadline = time.perf_counter()  # a cluster was asked for: use it at once
+    else:
+        deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
+    parallel = jobs > 1 or scheduler is not None
+    over_budget = (lambda: time.perf_counter() > deadline) if parallel else (lambda: False)
     results: list[GameResult] = []
     workers = 1
     for position, which in enumerate(chain):
         result = _play_here(game, states, which, strategy, progress, over_budget)
         if result.cancelled:
             rest = chain[position:]
-            workers = min(jobs, len(rest))
-            results += _in_pool(game, states, rest, workers, strategy, progress)
+            if scheduler is not None:
+                from gr1split.remote import run_on_cluster
+
+                played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
+                results += played
+            else:
+                workers = min(jobs, len(rest))
+                results += _in_pool(game, states, rest, workers, strategy, progress)
             break
         results.append(result)
         if not result.won:

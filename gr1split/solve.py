@@ -112,6 +112,7 @@ class Options:
     max_memory: int | None = None  # bytes, passed to CUDD
     timeout: float | None = None  # seconds for the whole run
     progress: object | None = None  # a sink of gr1split.progress
+    scheduler: str | None = None  # a dask.distributed scheduler address for the games
 
 
 def check(spec: Spec, **options) -> CheckResult:
@@ -188,7 +189,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
 
         run = solve_decomposed(game, decomposition.states, init,
                                settings.jobs or default_jobs(), strategy=strategy,
-                               progress=progress)
+                               progress=progress, scheduler=settings.scheduler)
         realizable = run.realizable
         iterations = sum(r.iterations for r in run.results)
         for r in sorted(run.results, key=lambda r: (r.game.target is None, r.game.target)):

@@ -69,6 +69,8 @@ class Spec:
     env_prog: list[Formula] = field(default_factory=list)
     sys_prog: list[Formula] = field(default_factory=list)
     warnings: list[SpecWarning] = field(default_factory=list)
+    text: str = ""  # the spec as read, and its format: what a remote worker re-reads
+    format: str = ""
 
     @property
     def variables(self) -> dict[str, Variable]:
