@@ -26,8 +26,8 @@ def ranked_moves(game: SymbolicGame, rings: Rings, target=None, goal_moves=None)
 
     ``goal_moves`` (the GR(1) solver's ψj ∧ W') come first, then moves into
     ``target`` T, then, ring by ring and assumption by assumption, moves into
-    the states first met at rank (r, i): those on which ¬φi holds before the
-    others.
+    the states first met at rank (r, i): for a transition assumption, those
+    on which ¬φi holds before the others.
     """
     bdd = game.bdd
     levels = []
@@ -43,8 +43,13 @@ def ranked_moves(game: SymbolicGame, rings: Rings, target=None, goal_moves=None)
             if fresh == bdd.false:
                 continue
             into = game.prime(fresh)
-            levels.append(into & ~assumption)
-            levels.append(into & assumption)
+            if game.uses_next(assumption):
+                levels.append(into & ~assumption)
+                levels.append(into & assumption)
+            else:
+                # A state assumption: staying at rank (r, i) happens only from
+                # states where ¬φi holds already, so one level suffices.
+                levels.append(into)
             below = below | fresh
     return levels
 

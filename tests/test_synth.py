@@ -87,10 +87,13 @@ def test_random_transition_goal_strategies_verify(random_spec):
         assert verdict.ok, verdict.problem
 
 
-def test_same_output_for_any_jobs():
+@pytest.mark.parametrize("render", [to_json, to_dot], ids=["json", "dot"])
+def test_same_output_for_any_jobs_and_run(render):
     spec = gr1split.load_spec(SPECS / "grid_8x8_n4.yaml")
-    texts = {to_json(synthesize(spec, jobs=jobs).automaton) for jobs in (1, 2)}
+    texts = {render(synthesize(spec, jobs=jobs).automaton) for jobs in (1, 2, 2)}
     assert len(texts) == 1
+    monolithic = {render(synthesize(spec, method="monolithic").automaton) for _ in range(2)}
+    assert len(monolithic) == 1
 
 
 def test_cli_synth_writes_file_and_verify_accepts(run_cli, tmp_path):
