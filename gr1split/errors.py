@@ -27,6 +27,10 @@ class Location:
         return f"{self.source}:{self.line}:{self.column}"
 
 
+# A line of the offending text longer than this is cut short when shown.
+SHOWN_WIDTH = 200
+
+
 class SpecError(Exception):
     """A problem with the input spec, at a known place."""
 
@@ -40,7 +44,11 @@ class SpecError(Exception):
         head = f"{self.where}: error: {self.message}"
         if self.text is None or not self.text.strip():
             return head
-        return "\n    ".join([head, *self.text.splitlines()])
+        shown = [
+            line if len(line) <= SHOWN_WIDTH else line[:SHOWN_WIDTH] + " ..."
+            for line in self.text.splitlines()
+        ]
+        return "\n    ".join([head, *shown])
 
 
 class RunError(Exception):

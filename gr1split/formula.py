@@ -12,6 +12,7 @@ plain strings. :mod:`gr1split.spec` resolves names and checks types.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Union
@@ -56,7 +57,17 @@ ARITHMETIC = ("+", "-")
 # Binary operator levels, loosest first.
 _LEVELS = [("<->",), ("->",), ("^",), ("|",), ("&",), COMPARISONS, ARITHMETIC]
 
+_PRECEDENCE = {op: level for level, ops in enumerate(_LEVELS) for op in ops}
+
 TEMPORAL_WORDS = ("X", "G", "F", "U", "W", "R", "next", "always", "eventually")
+
+# How deep a formula's syntax tree may be (every solver and checker walks it
+# recursively), and how many parentheses may nest (the parser recurses on them).
+MAX_DEPTH = 500
+MAX_PARENTHESES = 100
+# The most digits an integer literal or bound may have (Python refuses to turn
+# integers of more than 4300 digits to and from text).
+MAX_DIGITS = 1000
 
 # Maps an offset in a formula's text to its place in the file.
 Locator = Callable[[int], Location]
@@ -119,14 +130,55 @@ class Formula:
 def text_locator(text: str, start: Location) -> Locator:
     """The locator of a formula written verbatim in the file from ``start`` on."""
 
+    breaks = [i for i, ch in enumerate(text) if ch == "\n"]
+
     def locate(offset: int) -> Location:
-        before = text[:offset]
-        newlines = before.count("\n")
+        newlines = bisect.bisect_left(breaks, offset)  # the newlines before ``offset``
         if newlines == 0:
             return start.shifted(offset)
-        return Location(start.source, start.line + newlines, offset - before.rfind("\n"))
+        return Location(start.source, start.line + newlines, offset - breaks[newlines - 1])
 
     return locate
+
+
+def integer(digits: str, where: Location, text: str | None = None) -> int:
+    """The value of a literal or a bound written as ASCII digits (with an optional '-')."""
+    count = len(digits.lstrip("-+"))
+    if count > MAX_DIGITS:
+        raise SpecError(
+            f"integer with {count} digits: at most {MAX_DIGITS} digits are allowed",
+            where,
+            text,
+        )
+    return int(digits)
+
+
+def depth(tree: Node) -> int:
+    """The number of nodes on the longest path from the root of ``tree`` to a leaf."""
+    deepest = 0
+    stack = [(tree, 1)]
+    while stack:
+        node, level = stack.pop()
+        deepest = max(deepest, level)
+        if isinstance(node, Unary):
+            stack.append((node.arg, level + 1))
+        elif isinstance(node, Binary):
+            stack.append((node.left, level + 1))
+            stack.append((node.right, level + 1))
+    return deepest
+
+
+def check_depth(tree: Node, where: Location, text: str) -> None:
+    """Refuse a tree deeper than :data:`MAX_DEPTH` (the solvers walk trees recursively)."""
+    found = depth(tree)
+    if found > MAX_DEPTH:
+        raise SpecError(
+            f"formula nested too deeply: its operators nest {found} levels deep, at most "
+            f"{MAX_DEPTH}; split it into several formulas (the formulas of a section are a "
+            "conjunction) or group a long chain with parentheses",
+            where,
+            text,
+        )
 
 
 def tokenize(text: str, locate: Locator) -> list[Token]:
@@ -147,9 +199,9 @@ def tokenize(text: str, locate: Locator) -> list[Token]:
             tokens.append(Token(kind, word, i, word))
             i = j
             continue
-        if ch.isdigit():
+        if "0" <= ch <= "9":
             j = i + 1
-            while j < len(text) and text[j].isdigit():
+            while j < len(text) and "0" <= text[j] <= "9":
                 j += 1
             if j < len(text) and (text[j].isalpha() or text[j] == "_"):
                 raise SpecError(
@@ -176,13 +228,21 @@ _TEMPORAL_HINT = (
 
 
 class _Parser:
-    """Recursive descent over the precedence levels of :data:`_LEVELS`."""
+    """Precedence climbing over the levels of :data:`_LEVELS`.
+
+    It recurses only on parentheses and on the right operand of a binary
+    operator (at most one call per precedence level), never along a chain
+    ``a & b & c`` or a run of prefix operators, so that the depth of Python
+    recursion stays small; the nesting of parentheses is bounded by
+    :data:`MAX_PARENTHESES`.
+    """
 
     def __init__(self, text: str, locate: Locator):
         self.text = text
         self.locate = locate
         self.tokens = tokenize(text, locate)
         self.pos = 0
+        self.nesting = 0
         self.warnings: list[SpecWarning] = []
 
     def where(self, token: Token) -> Location:
@@ -209,6 +269,7 @@ class _Parser:
         tree = self.binary(0)
         token = self.peek()
         if token.kind == "end":
+            check_depth(tree, self.locate(0), self.text)
             return tree
         if token.kind == "op" and token.text == ")":
             raise self.fail("unbalanced ')': there is no '(' for it to close", token)
@@ -229,18 +290,26 @@ class _Parser:
     def describe(token: Token) -> str:
         return "the end of the formula" if token.kind == "end" else repr(token.spelling)
 
-    def binary(self, level: int) -> Node:
-        if level == len(_LEVELS):
-            return self.unary()
-        ops = _LEVELS[level]
-        left = self.binary(level + 1)
-        chained = 0
-        while self.peek().kind == "op" and self.peek().text in ops:
-            token = self.advance()
+    def binary(self, lowest: int) -> Node:
+        """A formula whose binary operators are all at level ``lowest`` or tighter.
+
+        Every operator is left-associative: after an operator of level L the
+        right operand takes only tighter operators (level L + 1 on), so the
+        next operator at level L or looser joins the tree built so far.
+        """
+        left = self.unary()
+        run_level, run = None, 0  # operators of one level joined in a row
+        while True:
+            token = self.peek()
+            level = _PRECEDENCE.get(token.text) if token.kind == "op" else None
+            if level is None or level < lowest:
+                return left
+            self.advance()
             right = self.operand(level + 1, token)
             left = Binary(token.text, left, right, self.where(token))
-            chained += 1
-            if token.text == "->" and chained == 2:
+            run = run + 1 if level == run_level else 1
+            run_level = level
+            if token.text == "->" and run == 2:
                 self.warnings.append(
                     SpecWarning(
                         "chained '->' without parentheses reads as (a -> b) -> c, "
@@ -248,30 +317,37 @@ class _Parser:
                         self.where(token),
                     )
                 )
-        return left
 
     def operand(self, level: int, operator: Token) -> Node:
         """The right operand of a binary operator; none at all is a trailing operator."""
+        self.expect_operand(operator)
+        return self.binary(level)
+
+    def expect_operand(self, operator: Token) -> None:
         if self.peek().kind == "end":
             raise self.fail(
                 f"the formula ends after {operator.spelling!r}: it needs a right operand",
                 self.peek(),
             )
-        return self.binary(level)
 
     def unary(self) -> Node:
-        token = self.peek()
-        if token.kind == "op" and token.text in ("!", "-"):
-            self.advance()
-            return Unary(token.text, self.operand(len(_LEVELS), token), self.where(token))
-        return self.primary()
+        """Prefix operators (``!`` ``-``, any number of them) and what they apply to."""
+        prefixes = []
+        while self.peek().kind == "op" and self.peek().text in ("!", "-"):
+            token = self.advance()
+            self.expect_operand(token)
+            prefixes.append(token)
+        node = self.primary()
+        for token in reversed(prefixes):
+            node = Unary(token.text, node, self.where(token))
+        return node
 
     def primary(self) -> Node:
         token = self.advance()
         if token.kind == "keyword":
             return Const(token.text == "TRUE", self.where(token))
         if token.kind == "number":
-            return Num(int(token.text), self.where(token))
+            return Num(integer(token.text, self.where(token), self.text), self.where(token))
         if token.kind == "name":
             following = self.peek()
             if token.text in TEMPORAL_WORDS and (
@@ -288,7 +364,15 @@ class _Parser:
         if token.kind == "op" and token.text == "(":
             if self.at_op(")"):
                 raise self.fail("empty parentheses: '()' holds no formula", self.peek())
+            if self.nesting == MAX_PARENTHESES:
+                raise self.fail(
+                    f"formula nested too deeply: more than {MAX_PARENTHESES} parentheses "
+                    "open at once",
+                    token,
+                )
+            self.nesting += 1
             inner = self.binary(0)
+            self.nesting -= 1
             closing = self.advance()
             if not (closing.kind == "op" and closing.text == ")"):
                 raise self.fail(

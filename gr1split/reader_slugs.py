@@ -15,7 +15,17 @@ from __future__ import annotations
 import re
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import Binary, Const, Formula, Name, Node, Unary, parse
+from gr1split.formula import (
+    Binary,
+    Const,
+    Formula,
+    Name,
+    Node,
+    Unary,
+    check_depth,
+    integer,
+    parse,
+)
 from gr1split.spec import Spec, Variable, build_spec, make_variable
 
 _SECTIONS = {
@@ -30,14 +40,17 @@ _SECTIONS = {
 }
 _HEADER = re.compile(r"^\[[^\[\]]+\]$")  # not "[]", the temporal operator
 _NAME = re.compile(r"^[^:\s]+$")
-_RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\.\s*(-?\d+)\s*$")
+_RANGE = re.compile(r"^\s*(-?[0-9]+)\s*\.\.\.\s*(-?[0-9]+)\s*$")
+# Line breaks as editors and YAML count them (str.splitlines would also break at
+# form feeds and other separators, numbering lines unlike an editor).
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
 def read_slugs(text: str, source: str) -> Spec:
     """Parse structured slugs text; ``source`` names the file in messages."""
     lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in _SECTIONS.values()}
     current = None
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in enumerate(_LINE_BREAK.split(text), start=1):
         content = raw.split("#", 1)[0]
         stripped = content.strip()
         if not stripped:
@@ -82,6 +95,7 @@ def read_slugs(text: str, source: str) -> Spec:
         for line, where in lines[section]:
             polish = _polish(line, where, booleans)
             if polish is not None:
+                check_depth(polish, where, line)
                 formulas.append(Formula(line, where, polish))
                 continue
             formula, found = parse(line, where)
@@ -111,9 +125,9 @@ def _declaration(line: str, owner: str, where: Location,
             where.shifted(len(head) + 1 + len(domain) - len(domain.lstrip())),
             line,
         )
-    return make_variable(
-        name, owner, int(match.group(1)), int(match.group(2)), where, declared, line
-    )
+    bounds = where.shifted(len(head) + 1)
+    lo, hi = (integer(match.group(k), bounds, line) for k in (1, 2))
+    return make_variable(name, owner, lo, hi, where, declared, line)
 
 
 def _polish(line: str, where: Location, booleans: set[str]) -> Node | None:

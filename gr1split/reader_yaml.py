@@ -18,12 +18,19 @@ import re
 import yaml
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import Formula, Locator, parse
+from gr1split.formula import Formula, Locator, integer, parse
 from gr1split.spec import SECTIONS, Spec, Variable, build_spec, make_variable
 
 _KNOWN_KEYS = ("env_vars", "sys_vars") + SECTIONS
-_RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
-_INTEGER = re.compile(r"^\s*-?\d+\s*$")
+_RANGE = re.compile(r"^\s*(-?[0-9]+)\s*\.\.\s*(-?[0-9]+)\s*$")
+_INTEGER = re.compile(r"^\s*-?[0-9]+\s*$")
+# Line breaks as an editor counts them. PyYAML also breaks lines at U+0085,
+# U+2028 and U+2029, so places are computed from a mark's character index,
+# never from its line and column.
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+# Lists and mappings nested deeper than this are refused before PyYAML's
+# composer (which recurses on them) runs out of stack; a spec needs three.
+MAX_NESTING = 20
 _NULLS = ("", "~", "null", "Null", "NULL")
 
 # What YAML makes of the start of a plain value that begins a formula.
@@ -53,6 +60,14 @@ def read_yaml(text: str, source: str) -> Spec:
             loader.dispose()
     except _Trap as trap:
         raise reader.trap_error(trap.event) from None
+    except _TooDeep as deep:
+        mark = deep.event.start_mark
+        raise SpecError(
+            f"YAML nested too deeply: more than {MAX_NESTING} levels of lists and mappings "
+            "(a spec needs at most three)",
+            reader.at(mark),
+            reader.mark_line(mark),
+        ) from None
     except yaml.YAMLError as exc:
         raise reader.yaml_error(exc) from None
     if root is None:
@@ -94,18 +109,36 @@ class _Trap(Exception):
         self.event = event
 
 
+class _TooDeep(Exception):
+    """Lists and mappings nested deeper than :data:`MAX_NESTING`."""
+
+    def __init__(self, event: yaml.Event):
+        super().__init__()
+        self.event = event
+
+
 class _Loader(yaml.SafeLoader):
-    """A composer that stops at a tag, an anchor or an alias.
+    """A composer that stops at a tag, an anchor or an alias, or at deep nesting.
 
     It checks the events themselves because composing loses them: PyYAML drops
     a lone ``!`` and resolves an alias to its anchor's node.
     """
 
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.nesting = 0
+
     def compose_node(self, parent, index):
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent) or event.anchor is not None or event.tag is not None:
             raise _Trap(event)
-        return super().compose_node(parent, index)
+        if self.nesting == MAX_NESTING:
+            raise _TooDeep(event)
+        self.nesting += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.nesting -= 1
 
 
 def _quoted(formula: str) -> str:
@@ -121,8 +154,8 @@ class _Reader:
     def __init__(self, text: str, source: str):
         self.text = text
         self.source = source
-        self.lines = text.splitlines()
-        self.line_starts = [0] + [m.end() for m in re.finditer(r"\r\n|\r|\n", text)]
+        self.lines = _LINE_BREAK.split(text)
+        self.line_starts = [0] + [m.end() for m in _LINE_BREAK.finditer(text)]
         self.warnings: list[SpecWarning] = []
 
     def location(self, index: int) -> Location:
@@ -130,12 +163,20 @@ class _Reader:
         line = bisect.bisect_right(self.line_starts, index)
         return Location(self.source, line, index - self.line_starts[line - 1] + 1)
 
+    def at(self, mark: yaml.Mark) -> Location:
+        """The place of a PyYAML mark."""
+        return self.location(mark.index)
+
+    def mark_line(self, mark: yaml.Mark) -> str | None:
+        """The source line a mark is on."""
+        return self.source_line(self.at(mark).line - 1)
+
     def where(self, node: yaml.Node) -> Location:
-        return Location(self.source, node.start_mark.line + 1, node.start_mark.column + 1)
+        return self.at(node.start_mark)
 
     def line(self, node: yaml.Node) -> str | None:
         """The source line a node starts on, shown with an error."""
-        return self.source_line(node.start_mark.line)
+        return self.mark_line(node.start_mark)
 
     def source_line(self, number: int) -> str | None:
         """Line ``number`` (0-based) of the text; None past its end."""
@@ -153,7 +194,7 @@ class _Reader:
             f"YAML reads the leading {char!r} as {_INDICATORS[char]}, not as part of a "
             f"formula; {advice}",
             self.location(mark.index),
-            self.source_line(mark.line),
+            self.mark_line(mark),
         )
 
     def yaml_error(self, exc: yaml.YAMLError) -> SpecError:
@@ -167,7 +208,7 @@ class _Reader:
         marks = [m for m in (getattr(exc, "problem_mark", None), getattr(exc, "context_mark", None))
                  if m is not None]
         for mark in marks:
-            line = self.source_line(mark.line) or ""
+            line = self.mark_line(mark) or ""
             start = _VALUE_START.match(line).end()
             value = line[start:].split(" #", 1)[0].rstrip()
             lead = next((lead for lead in _INDICATORS if value.startswith(lead)), None)
@@ -175,7 +216,7 @@ class _Reader:
                 return SpecError(
                     f"YAML reads the leading {lead!r} as {_INDICATORS[lead]}, not as part of a "
                     f"formula; if it is a formula, quote it: {_quoted(value)} (YAML: {problem})",
-                    Location(self.source, mark.line + 1, start + 1),
+                    Location(self.source, self.at(mark).line, start + 1),
                     line,
                 )
         if not marks:
@@ -184,11 +225,12 @@ class _Reader:
         if problem.startswith("but "):  # "expected a single document ... but found another"
             problem = f"{exc.context} {problem}"
         elif context is not None and context is not mark and exc.context:
-            problem += f" ({exc.context} at line {context.line + 1}, column {context.column + 1})"
+            place = self.at(context)
+            problem += f" ({exc.context} at line {place.line}, column {place.column})"
         return SpecError(
             f"YAML syntax: {problem}",
-            Location(self.source, mark.line + 1, mark.column + 1),
-            self.source_line(mark.line),
+            self.at(mark),
+            self.mark_line(mark),
         )
 
     def mapping(self, node: yaml.Node, what: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
@@ -236,11 +278,13 @@ class _Reader:
                 return None, None
             match = _RANGE.match(node.value)
             if match:
-                return int(match.group(1)), int(match.group(2))
+                where, line = self.where(node), self.line(node)
+                return integer(match.group(1), where, line), integer(match.group(2), where, line)
         elif isinstance(node, yaml.SequenceNode) and len(node.value) == 2:
             items = node.value
             if all(isinstance(i, yaml.ScalarNode) and _INTEGER.match(i.value) for i in items):
-                return int(items[0].value), int(items[1].value)
+                lo, hi = (integer(i.value.strip(), self.where(i), self.line(i)) for i in items)
+                return lo, hi
         raise SpecError(
             f"the domain of {name!r} must be bool, \"lo..hi\" (e.g. \"0..13\") or [lo, hi]",
             self.where(node),
