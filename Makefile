@@ -1,10 +1,16 @@
 # gr1split: `make demo` checks a bundled spec, `make test` runs the suite.
 # Both create .venv/ (with gr1split installed in it) when it is missing.
+# `make bench` adds the benchmark-only extra (omega, matplotlib, psutil) and
+# runs scripts/bench.py in quick mode; results go to scripts/results/.
 
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+
+BENCH_STAMP := $(VENV)/.bench-installed
+BENCH_CONSTRAINTS := scripts/bench-constraints.txt
+BENCH_ARGS ?= --mode quick
 
 .PHONY: install demo test bench clean
 
@@ -21,6 +27,22 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# `make bench` (quick mode) or `make bench BENCH_ARGS='--mode full'`.
+# omega builds only with setuptools<81: pip >= 25.3 takes that as a build
+# constraint (PIP_CONSTRAINT no longer reaches build environments there),
+# older pip as a plain constraint.
+$(BENCH_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
+	if $(BIN)/pip install --help | grep -q -- '--build-constraint'; then \
+		PIP_BUILD_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet -e '.[bench]'; \
+	else \
+		PIP_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet -e '.[bench]'; \
+	fi
+	$(BIN)/python -c "import omega.games.gr1, dd.cudd, matplotlib, psutil"
+	touch $@
+
+bench: $(BENCH_STAMP)
+	$(BIN)/python scripts/bench.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -107,6 +107,16 @@ class MemorySize(click.ParamType):
         return size
 
 
+init_option = click.option(
+    "--init",
+    type=click.Choice(["forall-exists", "all"]),
+    default="forall-exists",
+    show_default=True,
+    help="forall-exists: for every initial input some initial output wins; "
+    "all: every initial state must win.",
+)
+
+
 def solver_options(command):
     """The options that choose how the game is solved."""
     options = [
@@ -117,14 +127,7 @@ def solver_options(command):
             show_default=True,
             help="auto: decompose when every guarantee is a singleton, else monolithic.",
         ),
-        click.option(
-            "--init",
-            type=click.Choice(["forall-exists", "all"]),
-            default="forall-exists",
-            show_default=True,
-            help="forall-exists: for every initial input some initial output wins; "
-            "all: every initial state must win.",
-        ),
+        init_option,
         click.option(
             "--jobs",
             "-j",
@@ -303,13 +306,7 @@ def synth(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeou
 @main.command()
 @spec_options
 @click.argument("strategy", metavar="STRATEGY.json", type=click.Path(dir_okay=False))
-@click.option(
-    "--init",
-    type=click.Choice(["forall-exists", "all"]),
-    default="forall-exists",
-    show_default=True,
-    help="The initial-condition semantics the strategy must meet.",
-)
+@init_option
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
 def verify(spec, spec_format, strategy, init, quiet):

@@ -20,8 +20,8 @@ which is
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 from gr1split.encode import SymbolicGame
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import bisect
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Union
 
 from gr1split.errors import Location, SpecError, SpecWarning
 
@@ -115,7 +114,7 @@ class Binary:
     where: Location
 
 
-Node = Union[Const, Num, Name, Unary, Binary]
+Node = Const | Num | Name | Unary | Binary
 
 
 @dataclass(frozen=True)

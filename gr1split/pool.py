@@ -106,10 +106,14 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     else:
         deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
     parallel = jobs > 1 or scheduler is not None
-    over_budget = (lambda: time.perf_counter() > deadline) if parallel else (lambda: False)
     results: list[GameResult] = []
     workers = 1
     for position, which in enumerate(chain):
+        # The last game is never handed over: alone, it is no parallel work.
+        if parallel and position < len(chain) - 1:
+            over_budget = lambda: time.perf_counter() > deadline  # noqa: E731
+        else:
+            over_budget = lambda: False  # noqa: E731
         result = _play_here(game, states, which, strategy, progress, over_budget)
         if result.cancelled:
             rest = chain[position:]

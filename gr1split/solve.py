@@ -15,11 +15,11 @@ from gr1split.automaton import Automaton, StateCodec, StrategyPlan, enumerate_au
 from gr1split.bdd import make_manager
 from gr1split.decompose import Decomposition, detect
 from gr1split.encode import SymbolicGame
-from gr1split.strategy import choose_moves, ranked_moves
-from gr1split.supervise import time_limit
 from gr1split.errors import Location, RunError, SpecError
 from gr1split.progress import NoProgress
 from gr1split.spec import Spec
+from gr1split.strategy import choose_moves, ranked_moves
+from gr1split.supervise import time_limit
 
 METHODS = ("auto", "monolithic", "decompose")
 INIT_MODES = ("forall-exists", "all")

@@ -70,13 +70,16 @@ def conformance(repeat: int) -> list[str]:
 
 
 def evasion() -> list[str]:
-    rows = ["| spec | reorder | verdict | gr1split s | slugs s (recorded) |", "|---|---|---|---|---|"]
+    rows = [
+        "| spec | reorder | verdict | gr1split s | slugs s (recorded) |",
+        "|---|---|---|---|---|",
+    ]
     spec = CONFORMANCE / "slow" / "basicEvasion.structuredslugs"
-    for flag in ("--reorder", "--no-reorder"):
-        seconds, realizable, _ = run_check(spec, flag)
+    for mode in ("auto", "always", "never"):
+        seconds, realizable, _ = run_check(spec, "--reorder", mode)
         if not realizable:
             raise SystemExit("DISAGREEMENT on basicEvasion: expected realizable")
-        rows.append(f"| slow/basicEvasion | {flag} | realizable | {seconds:.1f} | 271.84 |")
+        rows.append(f"| slow/basicEvasion | {mode} | realizable | {seconds:.1f} | 271.84 |")
     return rows
 
 

@@ -65,12 +65,12 @@ def main() -> int:
           f"{median_seconds(empty_pool, args.repeat) * 1000:.1f} ms")
     for jobs in (1, 2):
         seconds = median_seconds(
-            lambda: solve_decomposed(game, states, "forall-exists", jobs), args.repeat
+            lambda jobs=jobs: solve_decomposed(game, states, "forall-exists", jobs), args.repeat
         )
         print(f"chain games, {jobs} job(s): {seconds * 1000:.1f} ms")
     for jobs in (1, 2):
         seconds = median_seconds(
-            lambda: solve_decomposed(game, states, "forall-exists", jobs, strategy=True),
+            lambda jobs=jobs: solve_decomposed(game, states, "forall-exists", jobs, strategy=True),
             args.repeat,
         )
         print(f"chain games with strategies, {jobs} job(s): {seconds * 1000:.1f} ms")

@@ -33,8 +33,8 @@ and return ordinary ``set``s of state tuples.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 Domain = tuple[int, int] | None  # None: Boolean; (lo, hi): inclusive range
 State = tuple  # values in the order of state_names(game): env vars, then sys vars

@@ -26,8 +26,8 @@ negative (the syntax has no unary minus): a negative value k is written
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Union
 
 import yaml
 from hypothesis import strategies as st
@@ -50,7 +50,7 @@ class BoolVar:
 
 @dataclass(frozen=True)
 class Not:
-    arg: "Formula"
+    arg: Formula
 
 
 BOOL_OPS = ("&", "|", "^", "->", "<->")
@@ -59,8 +59,8 @@ BOOL_OPS = ("&", "|", "^", "->", "<->")
 @dataclass(frozen=True)
 class BinOp:
     op: str  # one of BOOL_OPS
-    left: "Formula"
-    right: "Formula"
+    left: Formula
+    right: Formula
 
 
 @dataclass(frozen=True)
@@ -80,8 +80,8 @@ ARITH_OPS = ("+", "-")
 @dataclass(frozen=True)
 class Arith:
     op: str  # one of ARITH_OPS
-    left: "Term"
-    right: "Term"
+    left: Term
+    right: Term
 
 
 CMP_OPS = ("=", "!=", "<", "<=", ">", ">=")
@@ -90,12 +90,12 @@ CMP_OPS = ("=", "!=", "<", "<=", ">", ">=")
 @dataclass(frozen=True)
 class Compare:
     op: str  # one of CMP_OPS
-    left: "Term"
-    right: "Term"
+    left: Term
+    right: Term
 
 
-Term = Union[IntVar, IntLit, Arith]
-Formula = Union[Const, BoolVar, Not, BinOp, Compare]
+Term = IntVar | IntLit | Arith
+Formula = Const | BoolVar | Not | BinOp | Compare
 
 
 # ------------------------------------------------------------ rendering

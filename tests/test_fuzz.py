@@ -43,6 +43,7 @@ from gr1split.formula import evaluate
 from gr1split.verify import load_strategy, verify
 from tests import explicit
 from tests.conftest import CONFORMANCE
+from tests.test_cli import SINGLETON
 
 TOTAL_EXAMPLES = int(os.environ.get("GR1SPLIT_FUZZ_EXAMPLES", "300"))
 # State bits above which an example is skipped: the fuzzer is for the front end.
@@ -114,17 +115,7 @@ sys_safety: ["c' = d' | c' = d' + 1"]   # follow d
 env_prog: [d = 1]
 sys_prog: ["c >= 1", "c <= -1 | d != 1"]
 """,
-    # singleton guarantees: the decomposed solver takes it
-    """\
-env_vars:
-  x: bool
-sys_vars:
-  y: bool
-  n: "0..3"
-sys_safety: ["y' -> n' != 1"]
-sys_prog: ["y & n = 3 & x", "!y & n = 0 & !x"]
-env_prog: ["x", "!x"]
-""",
+    SINGLETON,  # singleton guarantees: the decomposed solver takes it
     """\
 env_vars:
   a: bool

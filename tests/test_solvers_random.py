@@ -9,7 +9,6 @@ them), so the front end is cross-checked too.
 from __future__ import annotations
 
 import pytest
-
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -26,7 +25,8 @@ SETTINGS = settings(
 
 def parsed(random_spec, slugs: bool):
     if slugs:
-        return gr1split.parse_spec(random_spec.structured_slugs(), "slugs", "random.structuredslugs")
+        text = random_spec.structured_slugs()
+        return gr1split.parse_spec(text, "slugs", "random.structuredslugs")
     return gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
 
 

@@ -107,7 +107,9 @@ def test_initial_node_violating_sys_init(copy_spec):
     data = copy_strategy()
     data["nodes"].append({"id": 2, "state": {"x": T, "y": F}, "memory": 0, "next": [0, 1]})
     data["initial"] = [0, 2]
-    assert_fails(verify(copy_spec, data), "init", "node 2", "x=true, y=false", "sys_init", "y <-> x")
+    assert_fails(
+        verify(copy_spec, data), "init", "node 2", "x=true, y=false", "sys_init", "y <-> x"
+    )
 
 
 def test_initial_node_violating_env_init(tmp_path):
@@ -148,7 +150,9 @@ def test_nondeterministic_node(copy_spec):
     data = copy_strategy()
     data["nodes"].append({"id": 2, "state": {"x": T, "y": T}, "memory": 1, "next": [0, 1]})
     data["nodes"][0]["next"] = [0, 1, 2]
-    assert_fails(verify(copy_spec, data), "inputs", "node 0", "x'=true", "nodes 1 and 2", "deterministic")
+    assert_fails(
+        verify(copy_spec, data), "inputs", "node 0", "x'=true", "nodes 1 and 2", "deterministic"
+    )
 
 
 DEADLOCK = """
@@ -252,7 +256,8 @@ def test_input_sets_match_enumeration():
     for i, d in enumerate(domains):
         for a, value in enumerate(d):
             mask = inputs.having(i, a)
-            assert [k for k in inputs.numbers(mask)] == [k for k, x in enumerate(every) if x[i] == value]
+            expected = [k for k, x in enumerate(every) if x[i] == value]
+            assert list(inputs.numbers(mask)) == expected
     tests = [lambda v: v[0] and v[1] > 0, lambda v: v[1] != 2, lambda v: True, lambda v: False,
              lambda v: not v[0] or v[1] == 0]
     for indices in [(0, 2), (1, 3), (3, 1), (2, 0)]:
@@ -461,7 +466,8 @@ sys_vars: {y: bool}
 env_prog: ["x' ^ x"]
 sys_prog: ["y"]
 """, "free.yaml")
-    assert_fails(verify(free, all_states_strategy(lambda x, y, x2: False)), "liveness", "0 -> 2 -> 0")
+    never = all_states_strategy(lambda x, y, x2: False)
+    assert_fails(verify(free, never), "liveness", "0 -> 2 -> 0")
 
 
 def test_unreachable_nodes_are_checked_too(copy_spec):
@@ -590,7 +596,8 @@ def test_schema_memory_must_be_an_integer(tmp_path, copy_spec):
 
 
 def test_schema_json_syntax_error_has_its_place(tmp_path, copy_spec):
-    error = schema_error(tmp_path, copy_spec, '{"format": "gr1split-strategy",\n  "version": 1,,}', "JSON")
+    text = '{"format": "gr1split-strategy",\n  "version": 1,,}'
+    error = schema_error(tmp_path, copy_spec, text, "JSON")
     assert (error.where.line, error.where.column) == (2, 16)
 
 
