@@ -50,6 +50,7 @@ class StateCodec:
     """Converts between value tuples and bit assignments of a game."""
 
     def __init__(self, game: SymbolicGame):
+        self.bdd = game.bdd
         self.variables = list(game.spec.variables.values())
         bits = [game.bits[v.name] for v in self.variables]
         self._lows = [v.lo or 0 for v in self.variables]
@@ -63,6 +64,12 @@ class StateCodec:
             ]
             for primed in ("", "'")
         }
+        # Next bits: name -> (variable position, weight, flag in a mask of all next bits).
+        self._next_bits = {
+            name: (position, weight, 1 << k)
+            for k, (name, position, weight) in enumerate(self._weights["'"])
+        }
+        self._all_next = (1 << len(self._next_bits)) - 1
 
     def values(self, assignment: dict, primed: bool) -> tuple:
         out = self._lows.copy()
@@ -78,6 +85,49 @@ class StateCodec:
             name: bool((values[position] - self._lows[position]) & weight)
             for name, position, weight in self._weights[""]
         }
+
+    def next_states(self, u) -> list[tuple]:
+        """The next states (value tuples) of a BDD over next bits only.
+
+        Walks the BDD's paths to TRUE directly (complemented edges flip the
+        value, as in dd's own enumeration) and expands the next bits a path
+        leaves free; it is the hot loop of :func:`enumerate_automaton`.
+        """
+        found: list[list[int]] = []
+        succ, bits = self.bdd.succ, self._next_bits
+
+        def walk(node, value: bool, values: list[int], seen: int) -> None:
+            if node.negated:
+                value = not value
+            name = node.var
+            if name is None:
+                if value:
+                    found.extend(self._free_bits(values, self._all_next & ~seen))
+                return
+            _, low, high = succ(node)
+            position, weight, flag = bits[name]
+            walk(low, value, values, seen | flag)
+            raised = values.copy()
+            raised[position] += weight
+            walk(high, value, raised, seen | flag)
+
+        walk(u, True, self._lows.copy(), 0)
+        for values in found:
+            for position in self._booleans:
+                values[position] = bool(values[position])
+        return [tuple(values) for values in found]
+
+    def _free_bits(self, values: list[int], free: int) -> list[list[int]]:
+        """Every completion of ``values`` over the next bits in mask ``free``."""
+        completions = [values]
+        if free:
+            for position, weight, flag in self._next_bits.values():
+                if free & flag:
+                    completions += [
+                        [v + weight if i == position else v for i, v in enumerate(c)]
+                        for c in completions
+                    ]
+        return completions
 
 
 def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
@@ -114,7 +164,6 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
     )
     n_env = len(spec.env_vars)
     goals = plan.goal_states
-    next_bits = game.env_next + game.sys_next
     index: dict[tuple, int] = {}
 
     def node(state: tuple, memory: int) -> int:
@@ -131,15 +180,15 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
     for state in initial_states(game, plan.start, init):
         automaton.initial.append(node(state, 0))
     done = 0
-    states, memories, pick_iter, let, values = (
-        automaton.states, automaton.memory, bdd.pick_iter, bdd.let, codec.values
+    states, memories, let, next_states = (
+        automaton.states, automaton.memory, bdd.let, codec.next_states
     )
     while done < len(states):
         current = codec.assignment(states[done])
         successors = []
         for relation, memory_after in plan.moves[memories[done]]:
-            for a in pick_iter(let(current, relation), care_vars=next_bits):
-                successors.append((values(a, True), memory_after))
+            for state in next_states(let(current, relation)):
+                successors.append((state, memory_after))
         successors.sort(key=lambda pair: pair[0][:n_env])
         automaton.next[done] = [node(s, m) for s, m in successors]
         done += 1

@@ -15,7 +15,7 @@ import sys
 import click
 
 from gr1split import __version__
-from gr1split.errors import RunError, SpecError
+from gr1split.errors import RunError, SpecError, UsageError
 
 EXIT_INPUT = 2
 EXIT_RUN = 3
@@ -64,6 +64,9 @@ def guarded(command):
             return command(*args, **kwargs)
         except SpecError as exc:
             click.echo(str(exc), err=True)
+            sys.exit(EXIT_INPUT)
+        except UsageError as exc:
+            click.echo(f"gr1split: error: {exc}", err=True)
             sys.exit(EXIT_INPUT)
         except (RunError, MemoryError) as exc:
             click.echo(f"gr1split: error: {exc or 'out of memory'}", err=True)

@@ -51,6 +51,10 @@ class SpecError(Exception):
         return "\n    ".join([head, *shown])
 
 
+class UsageError(Exception):
+    """A request the command line cannot carry out as asked (exit status 2)."""
+
+
 class RunError(Exception):
     """A run that could not finish: a limit was hit or a worker failed."""
 

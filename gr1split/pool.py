@@ -97,14 +97,12 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     specs never start one; large ones lose at most the budget. With
     ``strategy`` every game played returns its strategy and region;
     ``progress`` hears of every ring (see :mod:`gr1split.progress`). With a
-    ``scheduler`` address the chain games all go to that Dask cluster.
+    ``scheduler`` address the games past the budget go to that Dask cluster
+    instead of the local pool.
     """
     progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
-    if scheduler is not None:
-        deadline = time.perf_counter()  # a cluster was asked for: use it at once
-    else:
-        deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
+    deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
     parallel = jobs > 1 or scheduler is not None
     results: list[GameResult] = []
     workers = 1
