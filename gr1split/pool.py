@@ -33,10 +33,14 @@ from gr1split.supervise import Board, GameFailed, watching
 _BUILT: dict[int, tuple[SymbolicGame, list, object, Board]] = {}
 
 
-# How long the chain games run in-process before the rest go to the pool. The
-# pool's fixed cost here (importing joblib, forking, tearing down) is about
-# 0.2 s, so work shorter than this is done sooner without it.
+# The pool's fixed cost here (importing joblib, forking, tearing down) is about
+# 0.2 s. A chain game that runs longer in-process than this budget is
+# cancelled and handed, with the rest, to the pool ...
 SERIAL_BUDGET_SECONDS = 0.25
+# ... and after each game played in-process, the rest go to the pool when
+# they are estimated (games left times the mean game so far) to take longer
+# than this: with 2 workers that saves about half of it, minus the fixed cost.
+POOL_WORTH_SECONDS = 0.8
 
 
 def default_jobs() -> int:
@@ -91,10 +95,11 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                      scheduler: str | None = None) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
-    The pool must pay for itself: the chain games start in-process, and only
-    when they have taken :data:`SERIAL_BUDGET_SECONDS` without finishing is
-    the game under way cancelled and it and the rest handed to the pool. Small
-    specs never start one; large ones lose at most the budget. With
+    The pool must pay for itself: the chain games start in-process. A game
+    that runs past :data:`SERIAL_BUDGET_SECONDS` is cancelled and handed, with
+    the rest, to the pool; after each game, the rest go to the pool when
+    their estimated time exceeds :data:`POOL_WORTH_SECONDS`. Small specs never
+    start a pool; large ones lose at most the budget. With
     ``strategy`` every game played returns its strategy and region;
     ``progress`` hears of every ring (see :mod:`gr1split.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
@@ -102,31 +107,34 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     """
     progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
-    deadline = time.perf_counter() + SERIAL_BUDGET_SECONDS
     parallel = jobs > 1 or scheduler is not None
     results: list[GameResult] = []
     workers = 1
-    for position, which in enumerate(chain):
+    position = 0
+    while position < len(chain):
         # The last game is never handed over: alone, it is no parallel work.
-        if parallel and position < len(chain) - 1:
-            over_budget = lambda: time.perf_counter() > deadline  # noqa: E731
-        else:
-            over_budget = lambda: False  # noqa: E731
-        result = _play_here(game, states, which, strategy, progress, over_budget)
-        if result.cancelled:
-            rest = chain[position:]
-            if scheduler is not None:
-                from gr1split.remote import run_on_cluster
+        handing_over = parallel and position < len(chain) - 1
+        over_budget = _after(SERIAL_BUDGET_SECONDS) if handing_over else _never
+        result = _play_here(game, states, chain[position], strategy, progress, over_budget)
+        if not result.cancelled:
+            results.append(result)
+            if not result.won:
+                break
+            position += 1
+            left = len(chain) - position
+            mean = sum(r.seconds for r in results) / len(results)
+            if not (parallel and left > 1 and mean * left > POOL_WORTH_SECONDS):
+                continue
+        rest = chain[position:]
+        if scheduler is not None:
+            from gr1split.remote import run_on_cluster
 
-                played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
-                results += played
-            else:
-                workers = min(jobs, len(rest))
-                results += _in_pool(game, states, rest, workers, strategy, progress)
-            break
-        results.append(result)
-        if not result.won:
-            break
+            played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
+            results += played
+        else:
+            workers = min(jobs, len(rest))
+            results += _in_pool(game, states, rest, workers, strategy, progress)
+        break
     if any(not r.won and not r.cancelled for r in results):
         blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
         return DecomposedRun(blocking.won, False, results + [blocking], workers)
@@ -134,8 +142,18 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     return DecomposedRun(bool(first.init_covered), True, results, workers)
 
 
+def _after(seconds: float):
+    """A test that answers True from ``seconds`` from now on."""
+    deadline = time.perf_counter() + seconds
+    return lambda: time.perf_counter() > deadline
+
+
+def _never() -> bool:
+    return False
+
+
 def _play_here(game, states, which: GameSpec, strategy: bool, progress,
-               cancelled=lambda: False) -> GameResult:
+               cancelled=_never) -> GameResult:
     """Play one game in this process, reporting its rings."""
 
     def on_ring(ring: int) -> None:
