@@ -44,6 +44,7 @@ class Manager:
     fell_back: bool = False
     reorder: str = "auto"
     reordering: bool = False
+    max_memory: int | None = None  # bytes, as asked for (CUDD only)
 
     def and_exists(self, u, v, qvars):
         if self.backend == "cudd":
@@ -100,7 +101,7 @@ def make_manager(backend: str | None = None, max_memory: int | None = None,
             bdd = dd.cudd.BDD(**kwargs)
             if max_memory:
                 bdd.configure(max_memory=max_memory)
-            manager = Manager(bdd, "cudd", reorder=reorder)
+            manager = Manager(bdd, "cudd", reorder=reorder, max_memory=max_memory)
             manager.set_reordering(reorder == "always")
             return manager
         if backend == "cudd":

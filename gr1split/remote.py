@@ -158,8 +158,9 @@ def play_on_cluster(game: SymbolicGame, chain: list[GameSpec], strategy: bool,
         run = uuid.uuid4().hex
         attempts = _Attempts(client, run, chain, scheduler, progress)
         client.subscribe_topic(TOPIC, attempts.on_event)
-        task = _Task(spec.text, spec.format, game.manager.backend, game.manager.reorder,
-                     strategy, run)
+        manager = game.manager
+        task = _Task(spec.text, spec.format, manager.backend, manager.reorder,
+                     manager.max_memory or 0, strategy, run)
         played = _dispatch(client, task, chain, attempts, scheduler, progress)
     finally:
         # Releases this run's tasks: those not started never run, the results
@@ -339,19 +340,20 @@ class _Task:
     """What every task of one run carries, whichever game it plays."""
 
     def __init__(self, text: str, spec_format: str, backend: str, reorder: str,
-                 strategy: bool, run: str):
+                 max_memory: int, strategy: bool, run: str):
         self.text = text
         self.format = spec_format
         self.backend = backend
         self.reorder = reorder
+        self.max_memory = max_memory
         self.strategy = strategy
         self.run = run
 
     def arguments(self, slot: int, which: GameSpec) -> tuple:
         from gr1split import __version__
 
-        return (self.text, self.format, self.backend, self.reorder, which, self.strategy,
-                self.run, slot, __version__)
+        return (self.text, self.format, self.backend, self.reorder, self.max_memory, which,
+                self.strategy, self.run, slot, __version__)
 
 
 # ---------------------------------------------------------------- the worker
@@ -363,7 +365,7 @@ _PLAYING = threading.Lock()
 
 
 def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
-                 which: GameSpec, strategy: bool, run: str = "", slot: int = 0,
+                 max_memory: int, which: GameSpec, strategy: bool, run: str = "", slot: int = 0,
                  version: str | None = None) -> dict:
     """A Dask task: play game ``which`` of the spec, building the game if need be.
 
@@ -388,7 +390,7 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
     with _PLAYING:
         try:
             started = time.perf_counter()
-            game, states, fresh = _built(spec_text, spec_format, backend, reorder)
+            game, states, fresh = _built(spec_text, spec_format, backend, reorder, max_memory)
             built = time.perf_counter() - started if fresh else 0.0
             last = [0.0]
 
@@ -422,10 +424,13 @@ def _worker():
         return None
 
 
-def _built(spec_text: str, spec_format: str, backend: str, reorder: str):
-    """(game, goal states, built anew?) of a spec: from this process's table, or built."""
+def _built(spec_text: str, spec_format: str, backend: str, reorder: str, max_memory: int):
+    """(game, goal states, built anew?) of a spec: from this process's table, or built.
+
+    ``max_memory`` is CUDD's limit in bytes (0: none), as the parent was given it.
+    """
     digest = hashlib.sha256(
-        "\0".join([spec_format, backend, reorder, spec_text]).encode()
+        "\0".join([spec_format, backend, reorder, str(max_memory), spec_text]).encode()
     ).hexdigest()
     if digest in _GAMES:
         _GAMES.move_to_end(digest)
@@ -435,7 +440,7 @@ def _built(spec_text: str, spec_format: str, backend: str, reorder: str):
     from gr1split.solve import encode
 
     spec = parse_spec(spec_text, spec_format, "<remote spec>")
-    game = encode(spec, bdd=backend, reorder=reorder)
+    game = encode(spec, bdd=backend, reorder=reorder, max_memory=max_memory or None)
     entry = (game, detect(game).states)
     _GAMES[digest] = entry
     while len(_GAMES) > CACHED_GAMES:
