@@ -42,9 +42,6 @@ class Automaton:
     def names(self) -> list[str]:
         return [*self.env_vars, *self.sys_vars]
 
-    def state_dict(self, node: int) -> dict:
-        return dict(zip(self.names, self.states[node]))
-
 
 class StateCodec:
     """Converts between value tuples and bit assignments of a game."""

@@ -140,13 +140,13 @@ class GR1Result:
     rings: list[Rings] | None = None  # per guarantee j, at Z = W (for strategies)
 
 
-def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
-              keep_rings: bool = False, progress=None) -> GR1Result:
+def solve_gr1(game: SymbolicGame, init: str, *, keep_rings: bool = False,
+              progress=None) -> GR1Result:
     """W = νZ. AND_j μY. OR_i νX. cpreT((ψj ∧ Z') ∨ Y' ∨ (¬φi ∧ X')), then the init test.
 
     Z shrinks from TRUE and every Z contains W, so as soon as a Z fails the
     initial-condition test the spec is unrealizable and the iteration stops
-    (unless ``need_winning`` or ``keep_rings``). Z is narrowed after each
+    (unless ``keep_rings``: a strategy needs W). Z is narrowed after each
     goal's Y fixpoint (``Z := Z ∧ Y_j``), which reaches the same greatest
     fixpoint sooner, and each goal's fixpoint starts from the bounds its rings
     gave in the previous Z iteration (see :func:`reach`). In the last
@@ -171,7 +171,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, need_winning: bool = False,
             iterations += result.iterations
             previous[j] = result.rings
             z = z & result.value
-            if not need_winning and not keep_rings and not game.initially_winning(z, init):
+            if not keep_rings and not game.initially_winning(z, init):
                 return GR1Result(False, None, iterations, z_iterations)
         if z == zold:
             break
