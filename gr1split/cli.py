@@ -182,6 +182,21 @@ def solver_options(command):
     return command
 
 
+def _solve(solver, report: Reporter, spec: str, spec_format: str | None, options: dict):
+    """Load SPEC, report its warnings, and run ``solver`` on it with the live view.
+
+    ``options`` are the :func:`solver_options` as click passes them, the
+    keywords of :class:`gr1split.solve.Options`.
+    """
+    from gr1split import loader
+
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    with report.progress() as progress:
+        return solver(parsed, progress=progress, **options)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "--version", prog_name="gr1split")
 def main():
@@ -199,8 +214,7 @@ def main():
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
 @guarded
-def check(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeout, max_memory,
-          quiet, verbose, as_json):
+def check(spec, spec_format, quiet, verbose, as_json, **options):
     """Decide whether SPEC is realizable.
 
     Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
@@ -209,16 +223,10 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeou
     Example:
       gr1split check --init all specs/grid_8x8_n4.structuredslugs
     """
-    from gr1split import loader, solve
+    from gr1split import solve
 
     report = Reporter(quiet, verbose)
-    parsed = loader.load_spec(spec, spec_format)
-    for warning in parsed.warnings:
-        report.info(str(warning))
-    with report.progress() as progress:
-        result = solve.check(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
-                             reorder=reorder, timeout=timeout, max_memory=max_memory,
-                             progress=progress, scheduler=scheduler)
+    result = _solve(solve.check, report, spec, spec_format, options)
     for note in result.notes:
         report.info(f"note: {note}")
     for goal in result.decomposition.goals:
@@ -265,8 +273,7 @@ def check(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeou
     help="Output format (default: from the extension of -o, else json).",
 )
 @guarded
-def synth(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeout, max_memory,
-          quiet, verbose, output, output_format):
+def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
     Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
@@ -279,16 +286,10 @@ def synth(spec, spec_format, method, init, jobs, bdd, reorder, scheduler, timeou
     """
     import time
 
-    from gr1split import loader, solve, writers
+    from gr1split import solve, writers
 
     report = Reporter(quiet, verbose)
-    parsed = loader.load_spec(spec, spec_format)
-    for warning in parsed.warnings:
-        report.info(str(warning))
-    with report.progress() as progress:
-        result = solve.synthesize(parsed, method=method, init=init, jobs=jobs, bdd=bdd,
-                                  reorder=reorder, timeout=timeout, max_memory=max_memory,
-                                  progress=progress, scheduler=scheduler)
+    result = _solve(solve.synthesize, report, spec, spec_format, options)
     for note in result.check.notes:
         report.info(f"note: {note}")
     if result.automaton is None:

@@ -63,14 +63,28 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
                       on_ring=lambda ring: board.ring(slot, ring, len(game.bdd)))
         if not result.won and not result.cancelled:
             cancel.set()
-        if result.moves is not None:
-            result.moves = export([result.moves, result.region])
-        result.region = None  # BDDs do not pickle; the table above carries it
+        pack(result)
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
     finally:
         board.finish(slot)
     return result
+
+
+def pack(result: GameResult) -> None:
+    """Make a result fit to leave its process: its strategy and region as one node table.
+
+    BDDs do not pickle; :func:`unpack` rebuilds them in the receiving manager.
+    """
+    if result.moves is not None:
+        result.moves = export([result.moves, result.region])
+    result.region = None
+
+
+def unpack(result: GameResult, bdd) -> None:
+    """Rebuild a :func:`pack`-ed result's strategy and region in manager ``bdd``."""
+    if result.moves is not None:
+        result.moves, result.region = restore(bdd, result.moves)
 
 
 def describe_failure(exc: BaseException) -> str:
@@ -183,6 +197,5 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     finally:
         del _BUILT[key]
     for result in results:
-        if result.moves is not None:
-            result.moves, result.region = restore(game.bdd, result.moves)
+        unpack(result, game.bdd)
     return results

@@ -133,7 +133,7 @@ def play_on_cluster(game: SymbolicGame, chain: list[GameSpec], strategy: bool,
     spent parsing and encoding the spec for this task; 0 when it had it) and
     ``seconds`` (the game itself), for the scaling model.
     """
-    from gr1split.bddio import restore
+    from gr1split.pool import unpack
     from gr1split.progress import NoProgress
 
     progress = progress or NoProgress()
@@ -178,8 +178,7 @@ def play_on_cluster(game: SymbolicGame, chain: list[GameSpec], strategy: bool,
             results.append(GameResult(which, False, None, 0.0, 0, cancelled=True))
             continue
         result = answer["result"]
-        if result.moves is not None:
-            result.moves, result.region = restore(game.bdd, result.moves)
+        unpack(result, game.bdd)
         results.append(result)
     records = [{k: v for k, v in played[s].items() if k != "result"}
                | {"game": chain[s].name, "seconds": played[s]["result"].seconds}
@@ -375,9 +374,8 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
     ``pid`` and ``built`` (seconds spent building the game; 0 when cached).
     """
     from gr1split import __version__
-    from gr1split.bddio import export
     from gr1split.decompose import play
-    from gr1split.pool import describe_failure
+    from gr1split.pool import describe_failure, pack
     from gr1split.supervise import GameFailed
 
     worker = _worker()
@@ -403,9 +401,7 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
                                              "pid": os.getpid()})
 
             result = play(game, states, which, strategy=strategy, on_ring=on_ring)
-            if result.moves is not None:
-                result.moves = export([result.moves, result.region])
-            result.region = None  # BDDs do not pickle; the table above carries it
+            pack(result)
             nodes = len(game.bdd)
         except Exception as exc:
             raise GameFailed(f"game {which.name} failed in a worker: "

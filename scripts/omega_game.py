@@ -48,16 +48,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-Spec = dict[str, Any]
-
-FORMULA_KEYS = (
-    "env_init",
-    "sys_init",
-    "env_safety",
-    "sys_safety",
-    "env_prog",
-    "sys_prog",
-)
+# The spec dict and its formula keys, as the generator writes them (this
+# script runs from scripts/, so its sibling module is importable).
+from gridworld import FORMULA_KEYS, Spec
 
 
 class TranslationError(ValueError):
