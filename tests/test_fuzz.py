@@ -43,7 +43,7 @@ from gr1split.formula import evaluate
 from gr1split.verify import load_strategy, verify
 from tests import explicit
 from tests.conftest import CONFORMANCE
-from tests.test_cli import SINGLETON
+from tests.test_cli import SINGLETON, UNREALIZABLE
 
 TOTAL_EXAMPLES = int(os.environ.get("GR1SPLIT_FUZZ_EXAMPLES", "300"))
 # State bits above which an example is skipped: the fuzzer is for the front end.
@@ -69,15 +69,7 @@ def fuzz_settings(share: float):
 # ------------------------------------------------------------------ seeds
 
 YAML_SEEDS = [
-    # y must copy x, and the environment may keep x false: unrealizable.
-    """\
-env_vars:
-  x: bool
-sys_vars:
-  y: bool
-sys_safety: ["y' <-> x'"]
-sys_prog: ["y"]
-""",
+    UNREALIZABLE,  # y must copy x, and the environment may keep x false
     """\
 env_vars:
   x: bool
