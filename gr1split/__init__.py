@@ -9,12 +9,12 @@ The library API, which the CLI itself uses::
 """
 
 from gr1split.errors import RunError, SpecError
-from gr1split.loader import load_spec, parse_spec
+from gr1split.lang.loader import load_spec, parse_spec
 from gr1split.solve import CheckResult, SynthResult, check, synthesize
-
-__version__ = "0.1.0"
+from gr1split.version import __version__
 
 __all__ = [
+    "__version__",
     "CheckResult",
     "RunError",
     "SpecError",

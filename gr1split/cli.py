@@ -14,8 +14,8 @@ import sys
 
 import click
 
-from gr1split import __version__
 from gr1split.errors import RunError, SpecError, UsageError
+from gr1split.version import __version__
 
 EXIT_INPUT = 2
 EXIT_RUN = 3
@@ -32,7 +32,7 @@ class Reporter:
 
     def progress(self):
         """A live progress view on a terminal; nothing otherwise or with -q."""
-        from gr1split.progress import LiveProgress, NoProgress
+        from gr1split.run.progress import LiveProgress, NoProgress
 
         if self.quiet or not sys.stderr.isatty():
             return NoProgress()
@@ -188,7 +188,7 @@ def _solve(solver, report: Reporter, spec: str, spec_format: str | None, options
     ``options`` are the :func:`solver_options` as click passes them, the
     keywords of :class:`gr1split.solve.Options`.
     """
-    from gr1split import loader
+    from gr1split.lang import loader
 
     parsed = loader.load_spec(spec, spec_format)
     for warning in parsed.warnings:
@@ -286,7 +286,8 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     """
     import time
 
-    from gr1split import solve, writers
+    from gr1split import solve
+    from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
     result = _solve(solve.synthesize, report, spec, spec_format, options)
@@ -326,8 +327,8 @@ def verify(spec, spec_format, strategy, init, quiet):
       gr1split synth specs/grid_5x5_n2.yaml -o s.json
       gr1split verify specs/grid_5x5_n2.yaml s.json
     """
-    from gr1split import loader
-    from gr1split import verify as verifier
+    from gr1split.lang import loader
+    from gr1split.output import verify as verifier
 
     report = Reporter(quiet, False)
     parsed = loader.load_spec(spec, spec_format)

@@ -11,15 +11,14 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
-from gr1split.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
-from gr1split.bdd import make_manager
-from gr1split.decompose import Decomposition, detect
-from gr1split.encode import SymbolicGame
 from gr1split.errors import Location, RunError, SpecError
-from gr1split.progress import NoProgress
-from gr1split.spec import Spec
-from gr1split.strategy import choose_moves, ranked_moves
-from gr1split.supervise import time_limit
+from gr1split.game.decompose import Decomposition, detect
+from gr1split.game.encode import SymbolicGame, encode_spec
+from gr1split.game.strategy import choose_moves, ranked_moves
+from gr1split.lang.spec import Spec
+from gr1split.output.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
+from gr1split.run.progress import NoProgress
+from gr1split.run.supervise import describe_failure, time_limit
 
 METHODS = ("auto", "monolithic", "decompose")
 INIT_MODES = ("forall-exists", "all")
@@ -75,12 +74,6 @@ class CheckResult:
         return out
 
 
-def encode(spec: Spec, *, bdd: str | None = None, reorder: str = "auto",
-           max_memory: int | None = None) -> SymbolicGame:
-    """Encode a spec as a symbolic game on a fresh manager."""
-    return SymbolicGame(spec, make_manager(bdd, max_memory, reorder))
-
-
 def choose_method(method: str, decomposition: Decomposition, notes: list[str],
                   spec: Spec) -> str:
     """Resolve ``auto``; refuse ``decompose`` on a spec it does not fit."""
@@ -111,7 +104,7 @@ class Options:
     reorder: str = "auto"
     max_memory: int | None = None  # bytes, passed to CUDD
     timeout: float | None = None  # seconds for the whole run
-    progress: object | None = None  # a sink of gr1split.progress
+    progress: object | None = None  # a sink of gr1split.run.progress
     scheduler: str | None = None  # a dask.distributed scheduler address for the games
 
 
@@ -154,8 +147,6 @@ def synthesize(spec: Spec, **options) -> SynthResult:
 @contextmanager
 def _guarded_run(settings: Options):
     """The time limit, and CUDD's out-of-memory answer turned into a RunError."""
-    from gr1split.pool import describe_failure
-
     with time_limit(settings.timeout):
         try:
             yield
@@ -172,7 +163,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
     progress = settings.progress or NoProgress()
     started = time.perf_counter()
-    game = encode(spec, bdd=settings.bdd, reorder=settings.reorder,
+    game = encode_spec(spec, bdd=settings.bdd, reorder=settings.reorder,
                   max_memory=settings.max_memory)
     notes = []
     if game.manager.fell_back:
@@ -185,7 +176,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
     plan = None
     strategy_seconds = 0.0
     if chosen == "decompose":
-        from gr1split.pool import default_jobs, solve_decomposed
+        from gr1split.run.pool import default_jobs, solve_decomposed
 
         run = solve_decomposed(game, decomposition.states, init,
                                settings.jobs or default_jobs(), strategy=strategy,
@@ -206,7 +197,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
         if strategy and realizable:
             plan = _decomposed_plan(game, decomposition, run)
     else:
-        from gr1split.fixpoints import solve_gr1
+        from gr1split.game.fixpoints import solve_gr1
 
         result = solve_gr1(game, init, keep_rings=strategy, progress=progress)
         realizable = result.realizable

@@ -25,10 +25,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import gr1split  # noqa: E402
-from gr1split.bddio import export, restore  # noqa: E402
-from gr1split.decompose import GameSpec, detect, play  # noqa: E402
-from gr1split.pool import solve_decomposed  # noqa: E402
-from gr1split.solve import encode  # noqa: E402
+from gr1split.game.bddio import export, restore  # noqa: E402
+from gr1split.game.decompose import GameSpec, detect, play  # noqa: E402
+from gr1split.game.encode import encode_spec as encode  # noqa: E402
+from gr1split.run.pool import solve_decomposed  # noqa: E402
 
 
 def _nothing(i: int) -> int:

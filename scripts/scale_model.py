@@ -60,15 +60,15 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from gridworld import gridworld, to_yaml  # noqa: E402
 
 import gr1split  # noqa: E402
-from gr1split.decompose import detect  # noqa: E402
-from gr1split.solve import encode  # noqa: E402
+from gr1split.game.decompose import detect  # noqa: E402
+from gr1split.game.encode import encode_spec as encode  # noqa: E402
 
 SIZE, DENSITY, SEED = 14, 0.3, 1
 DEFAULT_GOALS = [2, 4, 6, 8, 10, 12, 20, 30, 40, 50]
 PREDICTED_K = [1, 2, 4, 8, 16, 32, 64]
 
 
-def instance(goals: int, seed: int = SEED) -> gr1split.spec.Spec:
+def instance(goals: int, seed: int = SEED) -> gr1split.lang.spec.Spec:
     text = to_yaml(gridworld(SIZE, DENSITY, goals, seed))
     return gr1split.parse_spec(text, "yaml", f"grid_{SIZE}x{SIZE}_n{goals}.yaml")
 
@@ -88,7 +88,7 @@ def measure_in_process(spec) -> dict:
 
 def _forget_games() -> None:
     """On a worker: drop the games it has built, as if every spec were new."""
-    from gr1split import remote
+    from gr1split.run import cluster as remote
 
     remote._GAMES.clear()
     gc.collect()

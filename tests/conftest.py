@@ -49,7 +49,7 @@ def eager_pool():
     Without it, games that finish within the serial budget never reach the
     pool, and the tests with 2 jobs would not exercise it.
     """
-    from gr1split import pool
+    from gr1split.run import pool
 
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(pool, "SERIAL_BUDGET_SECONDS", 0.0)

@@ -24,10 +24,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import gr1split
-from gr1split import remote
-from gr1split.decompose import GameSpec, detect, play
-from gr1split.solve import encode
-from gr1split.writers import to_json
+from gr1split.game.decompose import GameSpec, detect, play
+from gr1split.game.encode import encode_spec as encode
+from gr1split.output.writers import to_json
+from gr1split.run import cluster as remote
 from tests.randspec import specs
 from tests.test_decompose import CORNERS
 

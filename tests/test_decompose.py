@@ -110,7 +110,7 @@ def test_decompose_refuses_non_singleton(run_cli, tmp_path):
 
 
 def test_small_games_stay_in_process(monkeypatch):
-    from gr1split import pool
+    from gr1split.run import pool
 
     monkeypatch.setattr(pool, "SERIAL_BUDGET_SECONDS", 60.0)
     spec = gr1split.parse_spec(CORNERS["repeated goals, reachable"][0], "yaml", "g.yaml")

@@ -6,7 +6,7 @@ import pytest
 
 import gr1split
 from gr1split.errors import Location, SpecError
-from gr1split.formula import Binary, Const, Name, Num, Unary, evaluate, parse
+from gr1split.lang.formula import Binary, Const, Name, Num, Unary, evaluate, parse
 
 START = Location("f", 1, 1)
 

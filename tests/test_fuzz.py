@@ -10,7 +10,7 @@ a share of the examples, ``synth``. Whatever the input, the answer is either
 * a correct verdict (exit 0 or 1): the monolithic solver agrees with the one
   ``auto`` picked, the brute-force oracle of ``tests/explicit.py`` agrees on
   specs of at most 64 states, ``synth`` agrees with ``check`` and its strategy
-  passes :func:`gr1split.verify.verify`.
+  passes :func:`gr1split.output.verify.verify`.
 
 Never a traceback, never exit 3.
 
@@ -35,12 +35,12 @@ from hypothesis import strategies as st
 from hypothesis.control import currently_in_test_context
 
 import gr1split
-from gr1split import formula as formula_lib
-from gr1split import reader_yaml
 from gr1split.cli import main
 from gr1split.errors import SpecError
-from gr1split.formula import evaluate
-from gr1split.verify import load_strategy, verify
+from gr1split.lang import formula as formula_lib
+from gr1split.lang import read_yaml as reader_yaml
+from gr1split.lang.formula import evaluate
+from gr1split.output.verify import load_strategy, verify
 from tests import explicit
 from tests.conftest import CONFORMANCE
 from tests.test_cli import SINGLETON, UNREALIZABLE

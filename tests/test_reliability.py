@@ -123,7 +123,7 @@ def test_ctrl_c_exits_130_without_orphans(big_grid):
 
 
 def test_failing_worker_names_its_game(monkeypatch):
-    from gr1split import pool
+    from gr1split.run import pool
 
     real_play = pool.play
 
@@ -152,7 +152,7 @@ def test_memory_limit_exits_3(run_cli, tmp_path):
 def test_live_progress_draws_each_game():
     from rich.console import Console
 
-    from gr1split.progress import LiveProgress
+    from gr1split.run.progress import LiveProgress
 
     screen = io.StringIO()
     console = Console(file=screen, force_terminal=True, width=100)

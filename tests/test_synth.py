@@ -1,6 +1,6 @@
 """Strategies: every synthesized automaton passes the independent verifier.
 
-The verifier (gr1split/verify.py) works on the explicit automaton alone, with
+The verifier (gr1split/output/verify.py) works on the explicit automaton alone, with
 the spec's formulas evaluated on explicit states; it shares no fixpoint with
 the solvers. Hand-broken strategies are caught in tests/test_verify.py.
 """
@@ -16,9 +16,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import gr1split
+from gr1split.output.verify import verify
+from gr1split.output.writers import to_dot, to_json
 from gr1split.solve import synthesize
-from gr1split.verify import verify
-from gr1split.writers import to_dot, to_json
 from tests.conftest import CONFORMANCE, SPECS, conformance_rows
 from tests.explicit import solve
 from tests.randspec import specs

@@ -10,7 +10,7 @@ import pytest
 
 import gr1split
 from gr1split.errors import SpecError
-from gr1split.verify import load_strategy, verify
+from gr1split.output.verify import load_strategy, verify
 
 
 def spec_of(tmp_path, text: str, name: str = "spec.yaml"):
@@ -245,7 +245,7 @@ env_safety: ["!(a' & b')", "k' != 0 | !a"]
 
 
 def test_input_sets_match_enumeration():
-    from gr1split.verify import _Inputs
+    from gr1split.output.predicates import InputSpace as _Inputs
 
     domains = [[False, True], [-1, 0, 1], [0, 1, 2, 3], [False, True]]
     inputs = _Inputs(domains)
@@ -657,7 +657,7 @@ def _goal_free_fair_walk(n, edges, m, j):
 def test_fair_part_search_matches_brute_force():
     import random
 
-    from gr1split.verify import _Graph
+    from gr1split.output.graph import EdgeGraph as _Graph
 
     rng = random.Random(7)
     for _ in range(400):

@@ -23,7 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from gr1split.encode import SymbolicGame
+from gr1split.game.encode import SymbolicGame
 
 
 @dataclass
@@ -151,7 +151,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, keep_rings: bool = False,
     fixpoint sooner, and each goal's fixpoint starts from the bounds its rings
     gave in the previous Z iteration (see :func:`reach`). In the last
     iteration Z is W throughout, so its rings are the strategy's.
-    ``progress``, when given, hears of every ring (see :mod:`gr1split.progress`).
+    ``progress``, when given, hears of every ring (see :mod:`gr1split.run.progress`).
     """
     bdd = game.bdd
     z = bdd.true

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from gr1split.errors import Location, SpecError
-from gr1split.spec import Spec
+from gr1split.lang.spec import Spec
 
 FORMATS = ("yaml", "slugs")
 _EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".structuredslugs": "slugs"}
@@ -61,9 +61,9 @@ def _place(before: bytes, source: str) -> Location:
 def parse_spec(text: str, spec_format: str, source: str = "<string>") -> Spec:
     """Parse spec text in the given format (``"yaml"`` or ``"slugs"``)."""
     if spec_format == "yaml":
-        from gr1split.reader_yaml import read_yaml as read
+        from gr1split.lang.read_yaml import read_yaml as read
     elif spec_format == "slugs":
-        from gr1split.reader_slugs import read_slugs as read
+        from gr1split.lang.read_slugs import read_slugs as read
     else:
         raise ValueError(f"unknown spec format {spec_format!r}; expected one of {FORMATS}")
     spec = read(text, source)

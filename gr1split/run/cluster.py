@@ -1,6 +1,6 @@
 """Running the decomposed games on a ``dask.distributed`` cluster (``--scheduler``).
 
-The local pool (:mod:`gr1split.pool`) forks workers that inherit the encoded
+The local pool (:mod:`gr1split.run.pool`) forks workers that inherit the encoded
 game; a remote worker shares no memory with the parent, so here a task
 travels with what it needs: the spec text and format, the BDD backend and
 reordering mode, and which game to play (:class:`GameSpec`). Each worker
@@ -8,7 +8,7 @@ process parses and encodes a spec once and keeps the game for the later tasks
 of the same spec (a small table, :data:`CACHED_GAMES` entries, in
 :func:`_play_remote`). The answer is the :class:`GameResult` with its
 strategy and region, for ``synth``, as a node table by variable name
-(:mod:`gr1split.bddio`), which the parent rebuilds in its own manager; both
+(:mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager; both
 sides encode the same spec, so the names agree whatever order each manager
 has reached.
 
@@ -57,9 +57,9 @@ import uuid
 import warnings
 from collections import OrderedDict
 
-from gr1split.decompose import GameResult, GameSpec
-from gr1split.encode import SymbolicGame
 from gr1split.errors import RunError, UsageError
+from gr1split.game.decompose import GameResult, GameSpec
+from gr1split.game.encode import SymbolicGame
 
 # How long to wait for the scheduler to answer before giving up (exit 3).
 CONNECT_TIMEOUT_SECONDS = 5.0
@@ -133,8 +133,7 @@ def play_on_cluster(game: SymbolicGame, chain: list[GameSpec], strategy: bool,
     spent parsing and encoding the spec for this task; 0 when it had it) and
     ``seconds`` (the game itself), for the scaling model.
     """
-    from gr1split.pool import unpack
-    from gr1split.progress import NoProgress
+    from gr1split.run.progress import NoProgress
 
     progress = progress or NoProgress()
     spec = game.spec
@@ -178,7 +177,7 @@ def play_on_cluster(game: SymbolicGame, chain: list[GameSpec], strategy: bool,
             results.append(GameResult(which, False, None, 0.0, 0, cancelled=True))
             continue
         result = answer["result"]
-        unpack(result, game.bdd)
+        result.unpack(game.bdd)
         results.append(result)
     records = [{k: v for k, v in played[s].items() if k != "result"}
                | {"game": chain[s].name, "seconds": played[s]["result"].seconds}
@@ -191,7 +190,7 @@ def _dispatch(client, task, chain: list[GameSpec], attempts, scheduler: str,
     """Submit every game through joblib's dask backend; collect until done or lost."""
     from joblib import Parallel, delayed, parallel_config
 
-    from gr1split.supervise import GameFailed
+    from gr1split.run.supervise import GameFailed
 
     distributed = _distributed()
     played: dict[int, dict] = {}
@@ -349,7 +348,7 @@ class _Task:
         self.run = run
 
     def arguments(self, slot: int, which: GameSpec) -> tuple:
-        from gr1split import __version__
+        from gr1split.version import __version__
 
         return (self.text, self.format, self.backend, self.reorder, self.max_memory, which,
                 self.strategy, self.run, slot, __version__)
@@ -373,10 +372,9 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
     for and won, and ``region`` None), ``slot``, ``nodes``, ``worker``,
     ``pid`` and ``built`` (seconds spent building the game; 0 when cached).
     """
-    from gr1split import __version__
-    from gr1split.decompose import play
-    from gr1split.pool import describe_failure, pack
-    from gr1split.supervise import GameFailed
+    from gr1split.game.decompose import play
+    from gr1split.run.supervise import GameFailed, describe_failure
+    from gr1split.version import __version__
 
     worker = _worker()
     if worker is not None and run:
@@ -401,7 +399,7 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
                                              "pid": os.getpid()})
 
             result = play(game, states, which, strategy=strategy, on_ring=on_ring)
-            pack(result)
+            result.pack()
             nodes = len(game.bdd)
         except Exception as exc:
             raise GameFailed(f"game {which.name} failed in a worker: "
@@ -431,12 +429,12 @@ def _built(spec_text: str, spec_format: str, backend: str, reorder: str, max_mem
     if digest in _GAMES:
         _GAMES.move_to_end(digest)
         return (*_GAMES[digest], False)
-    from gr1split.decompose import detect
-    from gr1split.loader import parse_spec
-    from gr1split.solve import encode
+    from gr1split.game.decompose import detect
+    from gr1split.game.encode import encode_spec
+    from gr1split.lang.loader import parse_spec
 
     spec = parse_spec(spec_text, spec_format, "<remote spec>")
-    game = encode(spec, bdd=backend, reorder=reorder, max_memory=max_memory or None)
+    game = encode_spec(spec, bdd=backend, reorder=reorder, max_memory=max_memory or None)
     entry = (game, detect(game).states)
     _GAMES[digest] = entry
     while len(_GAMES) > CACHED_GAMES:

@@ -6,7 +6,7 @@ this module's table of built games, and only then starts the workers, which
 inherit it copy-on-write. A task is a few bytes (which game, the init mode)
 and so is its answer (verdicts, seconds, iterations); for ``synth`` the answer
 also carries the game's strategy and region as a node table
-(:mod:`gr1split.bddio`), which the parent rebuilds in its own manager.
+(:mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager.
 
 Scheduling (DESIGN section 3): the n chain games run first, in parallel once
 they prove big enough to pay for the pool (:func:`solve_decomposed`). The
@@ -22,11 +22,10 @@ import os
 import time
 from dataclasses import dataclass, field
 
-from gr1split.bddio import export, restore
-from gr1split.decompose import GameResult, GameSpec, play
-from gr1split.encode import SymbolicGame
-from gr1split.progress import NoProgress
-from gr1split.supervise import Board, GameFailed, watching
+from gr1split.game.decompose import GameResult, GameSpec, play
+from gr1split.game.encode import SymbolicGame
+from gr1split.run.progress import NoProgress
+from gr1split.run.supervise import Board, GameFailed, describe_failure, watching
 
 # Games built in this process, by key, with the cancel flag and the board of
 # their run; forked workers inherit the table.
@@ -63,35 +62,12 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
                       on_ring=lambda ring: board.ring(slot, ring, len(game.bdd)))
         if not result.won and not result.cancelled:
             cancel.set()
-        pack(result)
+        result.pack()
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
     finally:
         board.finish(slot)
     return result
-
-
-def pack(result: GameResult) -> None:
-    """Make a result fit to leave its process: its strategy and region as one node table.
-
-    BDDs do not pickle; :func:`unpack` rebuilds them in the receiving manager.
-    """
-    if result.moves is not None:
-        result.moves = export([result.moves, result.region])
-    result.region = None
-
-
-def unpack(result: GameResult, bdd) -> None:
-    """Rebuild a :func:`pack`-ed result's strategy and region in manager ``bdd``."""
-    if result.moves is not None:
-        result.moves, result.region = restore(bdd, result.moves)
-
-
-def describe_failure(exc: BaseException) -> str:
-    """A one-line reason, with CUDD's out-of-memory answer said plainly."""
-    if isinstance(exc, MemoryError) or "NULL" in str(exc):
-        return "out of memory (the BDD manager could not allocate a node; see --max-memory)"
-    return f"{type(exc).__name__}: {exc}"
 
 
 @dataclass
@@ -115,7 +91,7 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     their estimated time exceeds :data:`POOL_WORTH_SECONDS`. Small specs never
     start a pool; large ones lose at most the budget. With
     ``strategy`` every game played returns its strategy and region;
-    ``progress`` hears of every ring (see :mod:`gr1split.progress`). With a
+    ``progress`` hears of every ring (see :mod:`gr1split.run.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
     instead of the local pool.
     """
@@ -141,7 +117,7 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                 continue
         rest = chain[position:]
         if scheduler is not None:
-            from gr1split.remote import run_on_cluster
+            from gr1split.run.cluster import run_on_cluster
 
             played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
             results += played
@@ -197,5 +173,5 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     finally:
         del _BUILT[key]
     for result in results:
-        unpack(result, game.bdd)
+        result.unpack(game.bdd)
     return results

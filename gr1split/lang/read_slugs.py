@@ -15,7 +15,7 @@ from __future__ import annotations
 import re
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import (
+from gr1split.lang.formula import (
     Binary,
     Const,
     Formula,
@@ -26,7 +26,7 @@ from gr1split.formula import (
     integer,
     parse,
 )
-from gr1split.spec import Spec, Variable, build_spec, make_variable
+from gr1split.lang.spec import Spec, Variable, build_spec, make_variable
 
 _SECTIONS = {
     "[INPUT]": "env",

@@ -18,8 +18,8 @@ import re
 import yaml
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import Formula, Locator, integer, parse
-from gr1split.spec import SECTIONS, Spec, Variable, build_spec, make_variable
+from gr1split.lang.formula import Formula, Locator, integer, parse
+from gr1split.lang.spec import SECTIONS, Spec, Variable, build_spec, make_variable
 
 _KNOWN_KEYS = ("env_vars", "sys_vars") + SECTIONS
 _RANGE = re.compile(r"^\s*(-?[0-9]+)\s*\.\.\s*(-?[0-9]+)\s*$")

@@ -7,7 +7,7 @@ and gr1c parse it); a chained ``->`` without parentheses gets a warning,
 because a reader of TLA+ or TuLiP expects the other reading.
 
 The parser knows nothing of declarations: it builds a tree whose names are
-plain strings. :mod:`gr1split.spec` resolves names and checks types.
+plain strings. :mod:`gr1split.lang.spec` resolves names and checks types.
 """
 
 from __future__ import annotations

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from gr1split.encode import SymbolicGame
-from gr1split.strategy import least_output
+from gr1split.game.encode import SymbolicGame
+from gr1split.game.strategy import least_output
 
 
 @dataclass

@@ -11,7 +11,7 @@ index cyclically:
 - the blocking game computes ``B = A(∅)``.
 
 If every chain game succeeds, ``W = A({s1})``; otherwise ``W = B``. The
-attractor ``A`` is :func:`gr1split.fixpoints.reach` with no goal.
+attractor ``A`` is :func:`gr1split.game.fixpoints.reach` with no goal.
 
 Each game needs only the symbolic game (transitions and assumptions), its
 target and its start: :func:`play` runs one of them, anywhere.
@@ -22,9 +22,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from gr1split.encode import SymbolicGame
-from gr1split.fixpoints import Reach, reach
-from gr1split.strategy import choose_moves, ranked_moves
+from gr1split.game.bddio import export, restore
+from gr1split.game.encode import SymbolicGame
+from gr1split.game.fixpoints import Reach, reach
+from gr1split.game.strategy import choose_moves, ranked_moves
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,20 @@ class GameResult:
     cancelled: bool = False  # stopped because another chain game failed
     moves: object | None = None  # the game's strategy M(s, x', y'), when asked for
     region: object | None = None  # the set the strategy covers (the last ring)
+
+    def pack(self) -> None:
+        """Make the result fit to leave its process: strategy and region as one node table.
+
+        BDDs do not pickle; :meth:`unpack` rebuilds them in the receiving manager.
+        """
+        if self.moves is not None:
+            self.moves = export([self.moves, self.region])
+        self.region = None
+
+    def unpack(self, bdd) -> None:
+        """Rebuild a :meth:`pack`-ed strategy and region in manager ``bdd``."""
+        if self.moves is not None:
+            self.moves, self.region = restore(bdd, self.moves)
 
 
 def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = False,

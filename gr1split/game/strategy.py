@@ -17,8 +17,8 @@ depend on the BDD variable order).
 
 from __future__ import annotations
 
-from gr1split.encode import SymbolicGame
-from gr1split.fixpoints import Rings
+from gr1split.game.encode import SymbolicGame
+from gr1split.game.fixpoints import Rings
 
 
 def ranked_moves(game: SymbolicGame, rings: Rings, target=None, goal_moves=None) -> list:

@@ -21,9 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import reduce
 
-from gr1split.bdd import Manager, make_manager
-from gr1split.formula import Binary, Const, Name, Node, Num, Unary
-from gr1split.spec import Spec, Variable
+from gr1split.game.bdd import Manager, make_manager
+from gr1split.lang.formula import Binary, Const, Name, Node, Num, Unary
+from gr1split.lang.spec import Spec, Variable
 
 
 @dataclass
@@ -237,3 +237,9 @@ class SymbolicGame:
     def uses_next(self, u) -> bool:
         """Whether a BDD reads any next-state bit (a transition formula)."""
         return any(name.endswith("'") for name in self.bdd.support(u))
+
+
+def encode_spec(spec: Spec, *, bdd: str | None = None, reorder: str = "auto",
+                max_memory: int | None = None) -> SymbolicGame:
+    """Encode a spec as a symbolic game on a fresh manager."""
+    return SymbolicGame(spec, make_manager(bdd, max_memory, reorder))

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gr1split.errors import Location, SpecError, SpecWarning
-from gr1split.formula import (
+from gr1split.lang.formula import (
     ARITHMETIC,
     BOOLEAN_OPERATORS,
     COMPARISONS,

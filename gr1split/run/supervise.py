@@ -134,3 +134,10 @@ def time_limit(seconds: float | None):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous if previous is not None else signal.SIG_DFL)
+
+
+def describe_failure(exc: BaseException) -> str:
+    """A one-line reason, with CUDD's out-of-memory answer said plainly."""
+    if isinstance(exc, MemoryError) or "NULL" in str(exc):
+        return "out of memory (the BDD manager could not allocate a node; see --max-memory)"
+    return f"{type(exc).__name__}: {exc}"

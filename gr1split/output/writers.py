@@ -19,7 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from gr1split.automaton import Automaton
+from gr1split.output.automaton import Automaton
 
 FORMAT_NAME = "gr1split-strategy"
 FORMAT_VERSION = 1

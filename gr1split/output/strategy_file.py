@@ -1,0 +1,256 @@
+"""Reading a strategy file (JSON, schema ``gr1split-strategy`` version 1).
+
+:func:`load_strategy` reads and schema-checks a file; :class:`StrategyFile`
+holds its checked contents with every state as a tuple of values (env
+variables, then sys variables, in the spec's declaration order), ready for the
+explicit checks of :mod:`gr1split.output.verify`.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from operator import itemgetter
+
+from gr1split.errors import Location, SpecError
+from gr1split.lang.spec import Spec
+
+FORMAT = "gr1split-strategy"
+VERSION = 1
+_NODE_KEYS = ("id", "state", "memory", "next")
+_TOP_KEYS = ("format", "version", "env_vars", "sys_vars", "initial", "nodes")
+
+
+def load_strategy(path: str, spec: Spec | None = None) -> dict:
+    """Read a strategy file (``-`` is standard input) and check its schema.
+
+    Returns the JSON data. A problem with the file is a :class:`SpecError`
+    naming the file: JSON syntax (at its line and column), a wrong format or
+    version, a missing key, an id out of order, a value outside its declared
+    domain, a successor id out of range. With ``spec``, the declared
+    variables and domains must also be the spec's.
+    """
+    source = "<stdin>" if path == "-" else path
+    start = Location(source, 1, 1)
+    try:
+        if path == "-":
+            raw = sys.stdin.buffer.read()
+        else:
+            with open(path, "rb") as stream:
+                raw = stream.read()
+    except OSError as exc:
+        raise SpecError(f"cannot read the strategy: {exc.strerror}", start) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpecError("the strategy file is not UTF-8 text", start) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        where = Location(source, exc.lineno, exc.colno)
+        raise SpecError(f"JSON syntax: {exc.msg}", where) from None
+    StrategyFile(data, source, spec)
+    return data
+
+
+def spec_domain(variable) -> tuple[int, int] | None:
+    return None if variable.is_bool else (variable.lo, variable.hi)
+
+
+def show_domain(domain: tuple[int, int] | None) -> str:
+    return "bool" if domain is None else f"{domain[0]}..{domain[1]}"
+
+
+def show_value(value) -> str:
+    if value is True:
+        return "true"
+    if value is False:
+        return "false"
+    return str(value)
+
+
+def show_state(names: list[str], values, prime: str = "") -> str:
+    return ", ".join(f"{n}{prime}={show_value(v)}" for n, v in zip(names, values))
+
+
+class StrategyFile:
+    """The checked contents of a strategy file, states as tuples.
+
+    A state tuple lists the values of the env variables, then the sys
+    variables, in the spec's declaration order (the file's, without a spec).
+    Every schema problem is a :class:`SpecError` at line 1, column 1 of the
+    file (the JSON parser keeps no places).
+    """
+
+    def __init__(self, data, source: str, spec: Spec | None):
+        self.source = source
+        if not isinstance(data, dict):
+            raise self.error("the top level must be a JSON object")
+        for key in _TOP_KEYS:
+            if key not in data:
+                raise self.error(f"missing key {key!r}")
+        if data["format"] != FORMAT:
+            found = json.dumps(data["format"])
+            raise self.error(f"\"format\" is {found}, expected \"{FORMAT}\"")
+        if type(data["version"]) is not int or data["version"] != VERSION:
+            raise self.error(
+                f"\"version\" is {json.dumps(data['version'])}; "
+                f"this gr1split reads version {VERSION}"
+            )
+        declared = {}
+        for owner in ("env_vars", "sys_vars"):
+            table = data[owner]
+            if not isinstance(table, dict):
+                raise self.error(f"{owner!r} must be an object: name -> domain")
+            for name, domain in table.items():
+                if name in declared:
+                    raise self.error(f"variable {name!r} is in both env_vars and sys_vars")
+                declared[name] = self.domain(domain, f"{owner}.{name}")
+        if spec is None:
+            self.env_names = list(data["env_vars"])
+            self.sys_names = list(data["sys_vars"])
+        else:
+            self.compare(data, declared, spec)
+            self.env_names = list(spec.env_vars)
+            self.sys_names = list(spec.sys_vars)
+        self.names = self.env_names + self.sys_names
+        self.position = {name: k for k, name in enumerate(self.names)}
+        self.domains = [declared[name] for name in self.names]
+        self.read_nodes(data["nodes"])
+        self.read_initial(data["initial"])
+        self._ids: dict[tuple[int, ...], tuple[list[int], list]] = {}
+
+    def error(self, message: str) -> SpecError:
+        return SpecError(f"not a {FORMAT} file: {message}", Location(self.source, 1, 1))
+
+    def domain(self, value, where: str) -> tuple[int, int] | None:
+        """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
+        if value == "bool":
+            return None
+        if (
+            isinstance(value, list)
+            and len(value) == 2
+            and all(type(v) is int for v in value)
+            and value[0] <= value[1]
+        ):
+            return (value[0], value[1])
+        raise self.error(
+            f"{where}: a domain is \"bool\" or [lo, hi] with integers lo <= hi, "
+            f"not {json.dumps(value)}"
+        )
+
+    def compare(self, data: dict, declared: dict, spec: Spec) -> None:
+        """The file's declarations must be the spec's, owner and domain."""
+
+        def differ(message: str) -> SpecError:
+            where = Location(self.source, 1, 1)
+            return SpecError(f"the strategy does not fit the spec: {message}", where)
+
+        sides = (("env_vars", spec.env_vars, "input"), ("sys_vars", spec.sys_vars, "output"))
+        for owner, mine, word in sides:
+            for name in data[owner]:
+                if name not in spec.env_vars and name not in spec.sys_vars:
+                    raise differ(f"{owner} declares {name!r}, which the spec does not declare")
+                if name not in mine:
+                    raise differ(f"{owner} declares {name!r}, which is not a spec {word}")
+            for name, variable in mine.items():
+                if name not in data[owner]:
+                    raise differ(f"{owner} lacks the spec's {word} {name!r}")
+                if declared[name] != spec_domain(variable):
+                    raise differ(
+                        f"{owner}.{name} has domain {show_domain(declared[name])}, "
+                        f"but the spec says {show_domain(spec_domain(variable))}"
+                    )
+
+    def read_nodes(self, nodes) -> None:
+        if not isinstance(nodes, list):
+            raise self.error("\"nodes\" must be a list")
+        count = len(nodes)
+        wanted = set(self.names)
+        checks = []
+        for name, domain in zip(self.names, self.domains):
+            if domain is None:
+                checks.append((name, lambda v: type(v) is bool, "true or false"))
+            else:
+                lo, hi = domain
+                checks.append((
+                    name,
+                    lambda v, lo=lo, hi=hi: type(v) is int and lo <= v <= hi,
+                    f"an integer in {lo}..{hi}",
+                ))
+        self.states: list[tuple] = []
+        self.succ: list[list[int]] = []
+        for k, node in enumerate(nodes):
+            if not isinstance(node, dict):
+                raise self.error(f"nodes[{k}] must be an object")
+            for key in _NODE_KEYS:
+                if key not in node:
+                    raise self.error(f"nodes[{k}] lacks the key {key!r}")
+            if type(node["id"]) is not int or node["id"] != k:
+                raise self.error(
+                    f"nodes[{k}] has id {json.dumps(node['id'])}; "
+                    "ids must be 0..N-1 in list order"
+                )
+            if type(node["memory"]) is not int:
+                raise self.error(f"node {k}: \"memory\" must be an integer")
+            state = node["state"]
+            if not isinstance(state, dict):
+                raise self.error(f"node {k}: \"state\" must be an object")
+            if len(state) != len(wanted) or not wanted.issuperset(state):
+                unknown = sorted(set(state) - wanted)
+                if unknown:
+                    raise self.error(f"node {k}: state assigns {unknown[0]!r}, undeclared")
+                missing = [name for name in self.names if name not in state]
+                raise self.error(f"node {k}: state lacks a value for {missing[0]!r}")
+            values = []
+            for name, ok, expected in checks:
+                value = state[name]
+                if not ok(value):
+                    shown = json.dumps(value)
+                    raise self.error(f"node {k}: {name} = {shown} is not {expected}")
+                values.append(value)
+            self.states.append(tuple(values))
+            nxt = node["next"]
+            if not isinstance(nxt, list):
+                raise self.error(f"node {k}: \"next\" must be a list of node ids")
+            for v in nxt:
+                if type(v) is not int or not 0 <= v < count:
+                    raise self.error(
+                        f"node {k}: successor {json.dumps(v)} is not a node id "
+                        f"(there are {count} nodes)"
+                    )
+            self.succ.append(list(nxt))
+
+    def read_initial(self, initial) -> None:
+        if not isinstance(initial, list):
+            raise self.error("\"initial\" must be a list of node ids")
+        for v in initial:
+            if type(v) is not int or not 0 <= v < len(self.states):
+                raise self.error(
+                    f"initial node {json.dumps(v)} is not a node id "
+                    f"(there are {len(self.states)} nodes)"
+                )
+        self.initial = list(initial)
+
+    def ids(self, indices: tuple[int, ...]) -> tuple[list[int], list]:
+        """Intern every node's projection on ``indices``: (id per node, key per id)."""
+        if indices not in self._ids:
+            self._ids[indices] = intern(self.states, indices)
+        return self._ids[indices]
+
+    def show(self, node: int) -> str:
+        """``node 3 (x=true, n=2, y=false)``."""
+        return f"node {node} ({show_state(self.names, self.states[node])})"
+
+
+def intern(rows: list[tuple], indices: tuple[int, ...]) -> tuple[list[int], list]:
+    """Number the distinct projections of ``rows`` on ``indices``."""
+    if not indices:
+        return [0] * len(rows), [()]
+    get = itemgetter(*indices)
+    table: dict = {}
+    ids = [table.setdefault(get(row), len(table)) for row in rows]
+    keys = list(table)
+    if len(indices) == 1:
+        keys = [(key,) for key in keys]
+    return ids, keys
