@@ -74,6 +74,18 @@ def guarded(command):
         except KeyboardInterrupt:
             click.echo("gr1split: interrupted", err=True)
             sys.exit(EXIT_INTERRUPTED)
+        except OSError as exc:
+            click.echo(f"gr1split: error: {exc.strerror or exc}"
+                       + (f": {exc.filename}" if exc.filename else ""), err=True)
+            sys.exit(EXIT_RUN)
+        except Exception:
+            # A bug of gr1split's own: show it, but never with status 1, which
+            # a pipeline reads as "unrealizable" or "the strategy is wrong".
+            import traceback
+
+            traceback.print_exc()
+            click.echo("gr1split: internal error (please report it with the spec)", err=True)
+            sys.exit(EXIT_RUN)
 
     return wrapper
 
@@ -287,6 +299,7 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     import time
 
     from gr1split import solve
+    from gr1split.outfile import write_output
     from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
@@ -298,7 +311,7 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
         sys.exit(1)
     started = time.perf_counter()
     text = writers.render(result.automaton, writers.format_for(output, output_format))
-    writers.write_atomically(output, text)
+    write_output(output, text)
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
         f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "

@@ -6,17 +6,13 @@ JSON: ``{"format": "gr1split-strategy", "version": 1, "env_vars": {...},
 list order, one node a line. DOT: one Graphviz node per automaton node,
 labelled with its state and memory, and an arrow into each initial node.
 
-Files are written atomically: to a temporary file beside the target, then
-renamed over it, so a reader never sees half a file and a failed run leaves
-nothing behind.
+The text is written by :func:`gr1split.outfile.output`, which every
+command uses for every file it writes.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import sys
-import tempfile
 from pathlib import Path
 
 from gr1split.output.automaton import Automaton
@@ -90,26 +86,3 @@ def format_for(path: str | None, fmt: str | None) -> str:
         if suffix == "gv":
             return "dot"
     return "json"
-
-
-def write_atomically(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` (``-`` or None: standard output) all at once."""
-    if path in (None, "-"):
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        return
-    target = Path(path)
-    fd, temporary = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.",
-                                     suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
