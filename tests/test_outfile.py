@@ -170,9 +170,9 @@ def test_full_disk_during_the_write_keeps_the_old_file(run_cli, tmp_path, monkey
 def test_error_while_producing_the_text_leaves_nothing(tmp_path):
     target = tmp_path / "s.json"
     target.write_text("old")
-    with pytest.raises(ZeroDivisionError), outfile.output(target) as stream:
+    with pytest.raises(RuntimeError, match="producing"), outfile.output(target) as stream:
         stream.write("half")
-        1 / 0
+        raise RuntimeError("producing the text failed")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["s.json"]
 
