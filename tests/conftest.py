@@ -11,6 +11,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # The conformance suite sits in ../shared beside the checkout (CI lays a copy there).
 CONFORMANCE = Path(os.environ.get("GR1SPLIT_CONFORMANCE", ROOT.parent / "shared" / "conformance"))
 SPECS = ROOT / "specs"
+CORPUS = Path(__file__).resolve().parent / "corpus"
 
 
 def conformance_rows() -> list[tuple[str, str, str]]:

@@ -39,11 +39,11 @@ from gr1split.cli import main
 from gr1split.errors import SpecError
 from gr1split.lang import formula as formula_lib
 from gr1split.lang import read_yaml as reader_yaml
-from gr1split.lang.formula import evaluate
 from gr1split.output.verify import load_strategy, verify
 from tests import explicit
 from tests.conftest import CONFORMANCE
 from tests.test_cli import SINGLETON, UNREALIZABLE
+from tests.to_explicit import explicit_game
 
 TOTAL_EXAMPLES = int(os.environ.get("GR1SPLIT_FUZZ_EXAMPLES", "300"))
 # State bits above which an example is skipped: the fuzzer is for the front end.
@@ -605,29 +605,7 @@ def state_bits(spec) -> int:
 
 def oracle(spec) -> bool:
     """The brute-force verdict (init forall-exists) with the spec's formulas evaluated."""
-
-    def all_of(formulas):
-        trees = [f.tree for f in formulas]
-        return lambda cur, nxt=None: all(evaluate(t, cur, nxt) for t in trees)
-
-    def each(formulas):
-        return [(lambda t: lambda cur, nxt: bool(evaluate(t, cur, nxt)))(f.tree)
-                for f in formulas]
-
-    def domains(variables):
-        return {n: (None if v.is_bool else (v.lo, v.hi)) for n, v in variables.items()}
-
-    game = explicit.ExplicitGame(
-        env_vars=domains(spec.env_vars),
-        sys_vars=domains(spec.sys_vars),
-        env_init=all_of(spec.env_init),
-        sys_init=all_of(spec.sys_init),
-        env_safety=all_of(spec.env_safety),
-        sys_safety=all_of(spec.sys_safety),
-        env_prog=each(spec.env_prog),
-        sys_prog=each(spec.sys_prog),
-    )
-    return explicit.realizable(game)
+    return explicit.realizable(explicit_game(spec))
 
 
 def run_example(data: bytes, ext: str, synth: bool) -> None:
