@@ -1,4 +1,14 @@
-"""Shared fixtures: where the conformance specs live, and a CLI runner."""
+"""Shared fixtures: where the conformance specs and the corpus live, and a CLI runner.
+
+The conformance suite (specs of slugs, gr1c and omega with the verdicts those
+tools agree on) is not part of this repository: it sits in ``../shared`` beside
+the checkout (CI lays a copy there), or wherever ``GR1SPLIT_CONFORMANCE``
+points. The tests that need it carry the ``conformance`` mark. When the folder
+is not there they are deselected, and one of them stays in the run as a
+single skipped test whose reason says so (``-rs`` prints it in the summary): a
+lone clone passes on the project's own corpus (tests/corpus/), and never
+silently without the conformance layer.
+"""
 
 from __future__ import annotations
 
@@ -8,24 +18,66 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-# The conformance suite sits in ../shared beside the checkout (CI lays a copy there).
-CONFORMANCE = Path(os.environ.get("GR1SPLIT_CONFORMANCE", ROOT.parent / "shared" / "conformance"))
 SPECS = ROOT / "specs"
 CORPUS = Path(__file__).resolve().parent / "corpus"
 
+_DEFAULT_CONFORMANCE = ROOT.parent / "shared" / "conformance"
+CONFORMANCE = Path(os.environ.get("GR1SPLIT_CONFORMANCE", _DEFAULT_CONFORMANCE))
+CONFORMANCE_FOUND = CONFORMANCE.is_dir()
+if "GR1SPLIT_CONFORMANCE" in os.environ:
+    CONFORMANCE_MISSING = f"GR1SPLIT_CONFORMANCE={CONFORMANCE} is not a folder"
+else:
+    CONFORMANCE_MISSING = (
+        f"../shared/conformance not found beside the checkout (looked in {CONFORMANCE}; "
+        "set GR1SPLIT_CONFORMANCE=/path/to/conformance to point elsewhere)"
+    )
+CONFORMANCE_MISSING += ": the conformance layer did not run"
+# The test that stands for the whole layer when it is skipped.
+CONFORMANCE_STAND_IN = "test_suite_is_there"
+
 
 def conformance_rows() -> list[tuple[str, str, str]]:
-    """(file, init mode, verdict) for every conformance spec but slow/."""
+    """(file, init mode, verdict) for every conformance spec but slow/.
+
+    No rows when the suite is not there; a table that is missing or short in
+    a suite that is there fails ``test_conformance.py::test_suite_is_there``.
+    """
     rows = []
-    for line in (CONFORMANCE / "expected.tsv").read_text().splitlines()[1:]:
-        name, verdict = line.split("\t")[:2]
-        if not name.startswith("slow/"):
-            rows.append((name, "forall-exists", verdict))
-    for line in (CONFORMANCE / "probes.tsv").read_text().splitlines()[1:]:
-        name, forall_exists, every = line.split("\t")
-        rows.append((name, "forall-exists", forall_exists))
-        rows.append((name, "all", every))
+    expected, probes = CONFORMANCE / "expected.tsv", CONFORMANCE / "probes.tsv"
+    if expected.is_file():
+        for line in expected.read_text().splitlines()[1:]:
+            name, verdict = line.split("\t")[:2]
+            if not name.startswith("slow/"):
+                rows.append((name, "forall-exists", verdict))
+    if probes.is_file():
+        for line in probes.read_text().splitlines()[1:]:
+            name, forall_exists, every = line.split("\t")
+            rows.append((name, "forall-exists", forall_exists))
+            rows.append((name, "all", every))
     return rows
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers",
+        "conformance: needs the conformance suite (../shared/conformance or "
+        "$GR1SPLIT_CONFORMANCE); deselected, with one skip saying so, when it is not there",
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """Without the conformance suite, keep one skipped stand-in for its tests."""
+    if CONFORMANCE_FOUND:
+        return
+    layer = [item for item in items if item.get_closest_marker("conformance")]
+    if not layer:
+        return
+    stand_in = next((i for i in layer if i.name == CONFORMANCE_STAND_IN), layer[0])
+    # First among its skip marks (an empty parameter set brings one too).
+    stand_in.add_marker(pytest.mark.skip(reason=CONFORMANCE_MISSING), append=False)
+    dropped = {id(i) for i in layer if i is not stand_in}
+    config.hook.pytest_deselected(items=[i for i in layer if id(i) in dropped])
+    items[:] = [i for i in items if id(i) not in dropped]
 
 
 @pytest.fixture

@@ -1,4 +1,8 @@
-"""Every conformance spec (but slow/) gives the verdict slugs, gr1c and omega agree on."""
+"""Every conformance spec (but slow/) gives the verdict slugs, gr1c and omega agree on.
+
+A layer: without ../shared/conformance (or $GR1SPLIT_CONFORMANCE) these tests
+are deselected and test_suite_is_there is reported as one skip (tests/conftest.py).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,8 @@ import pytest
 
 import gr1split
 from tests.conftest import CONFORMANCE, conformance_rows
+
+pytestmark = pytest.mark.conformance
 
 ROWS = conformance_rows()
 
@@ -19,5 +25,6 @@ def test_verdict(name, init, verdict, method):
 
 
 def test_suite_is_there():
-    # A missing ../shared must fail loudly, not pass with no rows.
-    assert len(ROWS) >= 60
+    # A folder that is there but short (or without its tables) must fail
+    # loudly, not pass with few or no rows.
+    assert len(ROWS) >= 60, f"{CONFORMANCE} holds only {len(ROWS)} conformance rows"

@@ -41,7 +41,7 @@ from gr1split.lang import formula as formula_lib
 from gr1split.lang import read_yaml as reader_yaml
 from gr1split.output.verify import load_strategy, verify
 from tests import explicit
-from tests.conftest import CONFORMANCE
+from tests.conftest import CORPUS
 from tests.test_cli import SINGLETON, UNREALIZABLE
 from tests.to_explicit import explicit_game
 
@@ -212,15 +212,13 @@ s = 2 | e != -2
 ]
 
 
-def probe_seeds() -> list[str]:
-    """The conformance probes (all small), read at test time."""
-    folder = CONFORMANCE / "probes"
-    if not folder.is_dir():
-        return []
-    return [p.read_text() for p in sorted(folder.glob("*.structuredslugs"))]
+def corpus_seeds(suffix: str) -> list[str]:
+    """The project's own corpus (tests/corpus/, all small) in one format."""
+    return [p.read_text() for p in sorted(CORPUS.glob(f"*{suffix}"))]
 
 
-ALL_SLUGS_SEEDS = SLUGS_SEEDS + probe_seeds()
+ALL_YAML_SEEDS = YAML_SEEDS + corpus_seeds(".yaml")
+ALL_SLUGS_SEEDS = SLUGS_SEEDS + corpus_seeds(".structuredslugs")
 
 # ------------------------------------------------------------------ material for mutations
 
@@ -655,7 +653,7 @@ def run_example(data: bytes, ext: str, synth: bool) -> None:
 # ------------------------------------------------------------------ the tests
 
 @fuzz_settings(0.3)
-@given(data=mutated(YAML_SEEDS), synth=st.integers(0, 3).map(lambda k: k == 0))
+@given(data=mutated(ALL_YAML_SEEDS), synth=st.integers(0, 3).map(lambda k: k == 0))
 def test_mutated_yaml(data, synth):
     run_example(data, ".yaml", synth)
 
@@ -822,7 +820,7 @@ def test_empty_and_blank_files(tmp_path):
 
 @pytest.mark.parametrize(
     ("seed", "ext"),
-    [(s, ".yaml") for s in YAML_SEEDS] + [(s, ".structuredslugs") for s in ALL_SLUGS_SEEDS],
+    [(s, ".yaml") for s in ALL_YAML_SEEDS] + [(s, ".structuredslugs") for s in ALL_SLUGS_SEEDS],
 )
 def test_seeds_are_valid(seed, ext):
     run_example(seed.encode(), ext, synth=True)

@@ -19,7 +19,7 @@ import gr1split
 from gr1split.output.verify import verify
 from gr1split.output.writers import to_dot, to_json
 from gr1split.solve import synthesize
-from tests.conftest import CONFORMANCE, SPECS, conformance_rows
+from tests.conftest import CONFORMANCE, CORPUS, SPECS, conformance_rows
 from tests.explicit import solve
 from tests.randspec import specs
 
@@ -38,6 +38,7 @@ def synthesized_ok(spec, init, method="auto", jobs=1):
     return result, data
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("method", ["monolithic", "auto"])
 @pytest.mark.parametrize(("name", "init"), REALIZABLE, ids=[f"{n}[{i}]" for n, i in REALIZABLE])
 def test_conformance_strategies_verify(name, init, method):
@@ -110,7 +111,7 @@ def test_cli_synth_writes_file_and_verify_accepts(run_cli, tmp_path):
 def test_cli_synth_unrealizable_writes_nothing(run_cli, tmp_path):
     out = tmp_path / "strategy.json"
     code, stdout, stderr = run_cli(
-        "synth", str(CONFORMANCE / "gr1c/tests_trivial_un.yaml"), "-o", str(out)
+        "synth", str(CORPUS / "chain_unreal.yaml"), "-o", str(out)
     )
     assert code == 1 and "unrealizable" in stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
