@@ -353,3 +353,45 @@ def verify(spec, spec_format, strategy, init, quiet):
         sys.exit(0)
     click.echo(f"violation: {verdict.problem}")
     sys.exit(1)
+
+
+@main.command()
+@spec_options
+@solver_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of lines.")
+@guarded
+def core(spec, spec_format, quiet, verbose, as_json, **options):
+    """Print a minimal unrealizable subset of SPEC's guarantees.
+
+    Each sys_init, sys_safety and sys_prog formula is one element: the spec
+    keeping only the elements printed (and every assumption) is
+    unrealizable, and keeping any one fewer is realizable. Exit 0 when a
+    core is printed, 1 when SPEC is realizable (there is no core).
+
+    \b
+    Example:
+      gr1split core --json --jobs 2 spec.yaml
+    """
+    from gr1split.core import find_core
+    from gr1split.lang import loader
+
+    report = Reporter(quiet, verbose)
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    options.pop("progress", None)
+    result = find_core(parsed, **options)
+    if result.core is None:
+        click.echo(f"gr1split: {spec}: realizable, so it has no unrealizable core", err=True)
+        sys.exit(1)
+    report.info(
+        f"core of {len(result.core)} of {result.elements} guarantees: {result.checks} "
+        f"checks in {result.batches} batches of up to {result.width}, {result.seconds:.3f} s"
+    )
+    if as_json:
+        click.echo(json.dumps(result.to_json(parsed)))
+        return
+    for section, index in result.core:
+        formula = parsed.section(section)[index]
+        click.echo(f"{formula.where.source}:{formula.where.line}: {section}[{index}]: "
+                   f"{formula.text}")

@@ -57,7 +57,10 @@ class SymbolicGame:
     ``domain``), over current and next bits (``env_trans`` is ρe with the
     ranges of ``x'``; ``sys_trans`` is ρs with the ranges of ``y'``), and the
     liveness lists ``env_prog`` (φi) and ``sys_prog`` (ψj), where an empty list
-    in the spec is one formula TRUE.
+    in the spec is one formula TRUE. ``parts`` keeps, per safety and initial
+    section, the BDD of each formula in spec order (the section is their
+    conjunction with the domains): what :mod:`gr1split.game.subgame` and
+    :mod:`gr1split.game.vacuity` read element by element.
     """
 
     def __init__(self, spec: Spec, manager: Manager | None = None):
@@ -87,13 +90,14 @@ class SymbolicGame:
         self.env_domain = self._conj(self.in_range(v, False) for v in spec.env_vars.values())
         self.sys_domain = self._conj(self.in_range(v, False) for v in spec.sys_vars.values())
         self.domain = self.env_domain & self.sys_domain
-        env_next_domain = self._conj(self.in_range(v, True) for v in spec.env_vars.values())
-        sys_next_domain = self._conj(self.in_range(v, True) for v in spec.sys_vars.values())
+        self.env_next_domain = self._conj(self.in_range(v, True) for v in spec.env_vars.values())
+        self.sys_next_domain = self._conj(self.in_range(v, True) for v in spec.sys_vars.values())
 
+        self.parts: dict[str, list] = {}
         self.env_init = self._section("env_init") & self.env_domain
         self.sys_init = self._section("sys_init") & self.sys_domain
-        self.env_trans = self._section("env_safety") & env_next_domain
-        self.sys_trans = self._section("sys_safety") & sys_next_domain
+        self.env_trans = self._section("env_safety") & self.env_next_domain
+        self.sys_trans = self._section("sys_safety") & self.sys_next_domain
         self.env_prog = [self.formula(f.tree) for f in spec.env_prog] or [true]
         self.sys_prog = [self.formula(f.tree) for f in spec.sys_prog] or [true]
         self.env_blocked = ~self.env_trans
@@ -109,6 +113,7 @@ class SymbolicGame:
         for f in self.spec.section(name):
             parts.append(self.formula(f.tree))
             self.manager.watch()
+        self.parts[name] = parts
         return self._conj(parts)
 
     def in_range(self, variable: Variable, primed: bool):

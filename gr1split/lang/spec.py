@@ -9,7 +9,7 @@ compared with an integer), so that the encoder can trust its input.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from gr1split.errors import Location, SpecError, SpecWarning
 from gr1split.lang.formula import (
@@ -27,6 +27,11 @@ from gr1split.lang.formula import (
 )
 
 SECTIONS = ("env_init", "sys_init", "env_safety", "sys_safety", "env_prog", "sys_prog")
+# The system's guarantees, whose formulas are the elements of a core (DESIGN section 9).
+GUARANTEE_SECTIONS = ("sys_init", "sys_safety", "sys_prog")
+
+# One formula of a section: (section, 0-based index in that section's list as written).
+Element = tuple[str, int]
 
 # Largest number of bits one integer variable may take.
 MAX_BITS = 32
@@ -78,6 +83,27 @@ class Spec:
 
     def section(self, name: str) -> list[Formula]:
         return getattr(self, name)
+
+    def guarantees(self) -> list[Element]:
+        """Every guarantee formula, in the order sys_init, sys_safety, sys_prog."""
+        return [(name, index) for name in GUARANTEE_SECTIONS
+                for index in range(len(self.section(name)))]
+
+    def without(self, dropped) -> Spec:
+        """This spec with each guarantee element in ``dropped`` replaced by TRUE.
+
+        Every other formula keeps its place (section, index, line), so an
+        element names the same formula in both specs. The result carries no
+        text: it is no longer what the file says.
+        """
+        dropped = set(dropped)
+        sections = {}
+        for name in GUARANTEE_SECTIONS:
+            sections[name] = [
+                Formula("TRUE", f.where, Const(True, f.where)) if (name, i) in dropped else f
+                for i, f in enumerate(self.section(name))
+            ]
+        return replace(self, **sections, warnings=list(self.warnings), text="", format="")
 
 
 _OWNERS = {"env": "environment", "sys": "system"}
