@@ -194,6 +194,14 @@ def solver_options(command):
     return command
 
 
+vacuity_option = click.option(
+    "--vacuity/--no-vacuity",
+    default=True,
+    show_default=True,
+    help="Warn when the spec is realizable for a trivial reason or a guarantee says nothing.",
+)
+
+
 def _solve(solver, report: Reporter, spec: str, spec_format: str | None, options: dict):
     """Load SPEC, report its warnings, and run ``solver`` on it with the live view.
 
@@ -206,7 +214,10 @@ def _solve(solver, report: Reporter, spec: str, spec_format: str | None, options
     for warning in parsed.warnings:
         report.info(str(warning))
     with report.progress() as progress:
-        return solver(parsed, progress=progress, **options)
+        result = solver(parsed, progress=progress, **options)
+    for warning in getattr(result, "check", result).warnings:
+        report.info(str(warning))
+    return result
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -224,6 +235,7 @@ def main():
 @main.command()
 @spec_options
 @solver_options
+@vacuity_option
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
 @guarded
 def check(spec, spec_format, quiet, verbose, as_json, **options):
@@ -270,6 +282,7 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
 @main.command()
 @spec_options
 @solver_options
+@vacuity_option
 @click.option(
     "-o",
     "--output",

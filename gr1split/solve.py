@@ -41,6 +41,8 @@ class CheckResult:
     games: list[dict] = field(default_factory=list)
     workers: int = 1  # processes that played the decomposed games
     notes: list[str] = field(default_factory=list)
+    warnings: list = field(default_factory=list)  # gr1split.game.vacuity.Vacuity
+    vacuity_seconds: float = 0.0  # the vacuity tests, after the check
 
     def to_json(self) -> dict:
         """The ``--json`` object of ``gr1split check``."""
@@ -71,6 +73,8 @@ class CheckResult:
             out["game_results"] = self.games
         if self.notes:
             out["notes"] = self.notes
+        out["warnings"] = [w.to_json() for w in self.warnings]
+        out["vacuity_seconds"] = round(self.vacuity_seconds, 6)
         return out
 
 
@@ -106,6 +110,7 @@ class Options:
     timeout: float | None = None  # seconds for the whole run
     progress: object | None = None  # a sink of gr1split.run.progress
     scheduler: str | None = None  # a dask.distributed scheduler address for the games
+    vacuity: bool = True  # run the vacuity tests (gr1split.game.vacuity) after the check
 
 
 def check(spec: Spec, **options) -> CheckResult:
@@ -175,6 +180,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
     workers = 1
     plan = None
     strategy_seconds = 0.0
+    blocking_wins = None
     if chosen == "decompose":
         from gr1split.run.pool import default_jobs, solve_decomposed
 
@@ -194,6 +200,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
         workers = run.workers
         if not run.chain_holds:
             notes.append("the goal chain fails: the verdict is the blocking game's")
+            blocking_wins = realizable
         if strategy and realizable:
             plan = _decomposed_plan(game, decomposition, run)
     else:
@@ -207,6 +214,11 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
             plan = _monolithic_plan(game, result)
             strategy_seconds = time.perf_counter() - planned
     finished = time.perf_counter()
+    warnings = []
+    if settings.vacuity:
+        from gr1split.game.vacuity import vacuity
+
+        warnings = vacuity(game, init, realizable, blocking_wins)
     check_result = CheckResult(
         realizable=realizable,
         method=chosen,
@@ -221,6 +233,8 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
         games=games,
         workers=workers,
         notes=notes,
+        warnings=warnings,
+        vacuity_seconds=time.perf_counter() - finished,
     )
     return check_result, game, plan, strategy_seconds
 
