@@ -12,13 +12,19 @@ unrealizable. Its checks are independent realizability questions, so they
 run in batches over the pool or the cluster (:func:`gr1split.run.tasks.map_tasks`):
 a batch of width w asks at once about dropping the next 1, 2, ..., w
 candidates on top of those dropped so far, and keeps the longest run of
-drops that stay unrealizable, then keeps the candidate after it. That is
+drops that stay unrealizable and keeps the candidate after it. That is
 exactly the trace of one-by-one deletion, so the core does not depend on
-``jobs``. The result is then checked for the one-fewer minimality, all its
-checks in one batch; a drop that still leaves the spec unrealizable (possible
-under ``--init all``, where dropping a ``sys_init`` formula enlarges the
-initial states that must win, so realizability is not monotone in the
-guarantees) is taken and the check repeated.
+``jobs``.
+
+Realizability is monotone in the guarantees: dropping a ``sys_safety`` or
+``sys_prog`` formula, or under ``--init forall-exists`` a ``sys_init``
+formula, can only help the system. Under ``--init all`` a ``sys_init``
+formula works the other way (dropping it enlarges the set of initial states
+that must win), so deletion, which tries the ``sys_init`` formulas first,
+always drops them there, and the rest is monotone. Either way the elements
+deletion keeps are each needed, and the result is one-fewer minimal. It is
+checked all the same, all its checks in one batch: should a drop still leave
+the spec unrealizable, it is taken and the check repeated.
 
 Each check is a sub-game of the full spec's encoding
 (:func:`gr1split.game.subgame.without_guarantees`): every process encodes
@@ -219,5 +225,5 @@ def _deletion(checks: _Checks, elements: list[Element], width: int) -> frozenset
         if taken:
             dropped = candidates[taken - 1]
         # batch[taken], when there is one, is kept: the spec without it is realizable.
-        queue = queue[taken + 1:]
+        queue = queue[taken + 1:] if taken < len(batch) else queue[len(batch):]
     return dropped
