@@ -9,7 +9,7 @@ keeping any one element fewer is realizable.
 The search is deletion: walk the elements in spec order and drop each one
 for good when the spec without it (and without those dropped before) stays
 unrealizable. Its checks are independent realizability questions, so they
-run in batches over the pool or the cluster (:func:`gr1split.run.tasks.map_tasks`):
+run in batches over the pool or the cluster (:class:`gr1split.run.tasks.TaskPool`):
 a batch of width w asks at once about dropping the next 1, 2, ..., w
 candidates on top of those dropped so far, and keeps the longest run of
 drops that stay unrealizable and keeps the candidate after it. That is
@@ -47,12 +47,13 @@ from gr1split.game.fixpoints import solve_gr1
 from gr1split.game.subgame import without_guarantees
 from gr1split.lang.spec import Element, Spec
 from gr1split.run.pool import solve_decomposed
-from gr1split.run.tasks import map_tasks
+from gr1split.run.tasks import TaskPool
 from gr1split.solve import Options, _guarded_run, choose_method
 
-# Batches pay for a pool only when one check takes at least this long (the
-# fork and tear-down of a pool cost about 0.1 to 0.2 s per batch).
-POOL_WORTH_SECONDS = 0.1
+# Batches pay for a pool only when one check takes at least this long (a
+# batch's round trip through the pool costs a few milliseconds; starting the
+# pool, once a search, about 0.1 to 0.2 s).
+POOL_WORTH_SECONDS = 0.05
 # Full spec encodings a process keeps, most recently used last.
 CACHED_GAMES = 4
 
@@ -79,7 +80,7 @@ class CoreJob:
 def check_without(job: CoreJob, dropped: frozenset[Element]) -> bool:
     """Whether the spec with the guarantees ``dropped`` replaced by TRUE is realizable.
 
-    A task for :func:`map_tasks`: on a remote worker the first call parses and
+    The task of the :class:`TaskPool`: on a remote worker the first call parses and
     encodes the spec from ``job``; later calls reuse the encoding.
     """
     return _realizable(without_guarantees(_encoded(job), set(dropped)), job)
@@ -137,12 +138,11 @@ class CoreResult:
 
 
 class _Checks:
-    """Realizability of sub-specs, each asked once, in batches over the workers."""
+    """Realizability of sub-specs, each asked once, in batches over ``pool``."""
 
-    def __init__(self, job: CoreJob, jobs: int, scheduler: str | None):
+    def __init__(self, job: CoreJob):
         self.task = functools.partial(check_without, job)
-        self.jobs = jobs
-        self.scheduler = scheduler
+        self.pool = TaskPool(self.task)  # in-process, until the search starts one
         self.known: dict[frozenset, bool] = {}
         self.batches = 0
 
@@ -150,9 +150,7 @@ class _Checks:
         todo = list(dict.fromkeys(c for c in candidates if c not in self.known))
         if todo:
             first = len(self.known) + 1
-            names = [f"core check {first + k}" for k in range(len(todo))]
-            answers = map_tasks(self.task, todo, jobs=self.jobs, scheduler=self.scheduler,
-                                names=names)
+            answers = self.pool.map(todo, [f"core check {first + k}" for k in range(len(todo))])
             self.known.update(zip(todo, answers))
             self.batches += 1
         return [self.known[c] for c in candidates]
@@ -188,26 +186,25 @@ def _search(spec: Spec, settings: Options) -> CoreResult:
     _remember(key, game)
 
     elements = spec.guarantees()
-    checks = _Checks(job, 1, None)
+    checks = _Checks(job)
     full_started = time.perf_counter()
     if checks.realizable([frozenset()])[0]:
         return CoreResult(None, len(elements), 1, 1, 1, time.perf_counter() - started)
     one_check = time.perf_counter() - full_started
     jobs = settings.jobs or default_jobs()
-    if settings.scheduler is not None or (jobs > 1 and one_check >= POOL_WORTH_SECONDS):
-        checks.jobs, checks.scheduler = jobs, settings.scheduler
-        width = jobs
-    else:
-        width = 1
-
-    dropped = _deletion(checks, elements, width)
-    while True:  # the one-fewer minimality, all in one batch
-        core = [e for e in elements if e not in dropped]
-        answers = checks.realizable([dropped | {e} for e in core])
-        spare = next((e for e, ok in zip(core, answers) if not ok), None)
-        if spare is None:
-            break
-        dropped |= {spare}
+    parallel = settings.scheduler is not None or (jobs > 1 and one_check >= POOL_WORTH_SECONDS)
+    width = jobs if parallel else 1
+    with TaskPool(checks.task, jobs=width, scheduler=settings.scheduler,
+                  capacity=max(width, len(elements))) as pool:
+        checks.pool = pool
+        dropped = _deletion(checks, elements, width)
+        while True:  # the one-fewer minimality, all in one batch
+            core = [e for e in elements if e not in dropped]
+            answers = checks.realizable([dropped | {e} for e in core])
+            spare = next((e for e, ok in zip(core, answers) if not ok), None)
+            if spare is None:
+                break
+            dropped |= {spare}
     return CoreResult(core, len(elements), len(checks.known), checks.batches, width,
                       time.perf_counter() - started)
 

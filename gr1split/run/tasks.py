@@ -1,115 +1,151 @@
 """Independent tasks mapped over workers: in-process, a forked pool, or a Dask cluster.
 
-:func:`map_tasks` is ``[task(item) for item in items]``, in order, with the
-items spread over workers. It knows nothing of what a task does: a core
+A :class:`TaskPool` runs one task function over batches of items:
+``pool.map(items)`` is ``[task(item) for item in items]``, in order, with the
+items spread over the workers, and the workers live from the pool's start to
+its end, whatever the number of batches (a search that asks many small
+batches pays the start-up once). It knows nothing of what a task does: a core
 search (:mod:`gr1split.core`) maps the realizability checks of candidate
 sub-specs through it, and any batch of independent checks can.
 
-- One job (or one item) and no scheduler: in this process, in order.
+- One job and no scheduler: in this process, in order.
 - ``jobs > 1``: joblib's ``multiprocessing`` backend with the ``fork`` start
   method, as for the decomposed games (:mod:`gr1split.run.pool`). The workers
-  inherit this process's memory at the call, copy-on-write, so a task may
-  read what the caller built before (an encoded game in a table of its own
-  module): only the item and the answer are pickled, and ``task`` may be any
-  callable. A worker that dies ends the run with :class:`WorkerLost`, a task
-  that raises with :class:`GameFailed` naming the item (both exit 3).
+  are forked when the pool starts and inherit this process's memory then,
+  copy-on-write, so a task may read what the caller built before (an encoded
+  game in a table of its own module): only items and answers are pickled,
+  and ``task`` may be any callable. A worker that dies ends the run with
+  :class:`gr1split.run.supervise.WorkerLost`, a task that raises with
+  :class:`GameFailed` naming the item (both exit 3).
 - ``scheduler``: on that ``dask.distributed`` cluster (:mod:`gr1split.run.cluster`
-  for the connection and its errors). A remote worker shares no memory with
-  this process: ``task`` must be a module-level function that the workers
-  import by name, each item must carry what the task needs (a spec as text
-  and format, as the decomposed games travel), and the task may keep what it
-  builds for the later items (a table of its module). A task that raises or
-  whose worker is lost is run once more; failing again ends the run with
-  :class:`ClusterError` (exit 3).
+  for the connection and its errors), one Dask task an item. A remote worker
+  shares no memory with this process: ``task`` must be picklable by
+  reference (a module-level function, or a ``functools.partial`` of one),
+  each item must carry what the task needs (a spec as text and format, as the
+  decomposed games travel), and the task may keep what it builds for later
+  items (a table of its module). A task that raises or whose worker is lost
+  is run once more; failing again ends the run with ``ClusterError`` (exit 3).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 
 from gr1split.errors import RunError
 from gr1split.run.supervise import Board, GameFailed, describe_failure, watching
 
-# Tasks of the pool now running, by key, with their board; forked workers inherit it.
+# Pools now running, by key: the task and the board; forked workers inherit it.
 _RUNNING: dict[int, tuple[Callable, Board]] = {}
 
 
-def map_tasks(task: Callable, items: Sequence, *, jobs: int = 1, scheduler: str | None = None,
-              names: Sequence[str] | None = None) -> list:
-    """``[task(item) for item in items]`` over ``jobs`` processes or the Dask ``scheduler``.
+class TaskPool:
+    """Workers for batches of one task; use it as a context manager.
 
-    ``names`` (one per item; default ``task 1``, ``task 2``, ...) name the
-    item in the message of a failure.
+    ``capacity`` is the largest batch :meth:`map` will be given (the board
+    that watches the forked workers has one slot an item of a batch).
     """
-    items = list(items)
-    names = list(names) if names is not None else [f"task {k + 1}" for k in range(len(items))]
-    if scheduler is not None:
-        return _on_cluster(task, items, names, scheduler)
-    if jobs <= 1 or len(items) <= 1:
-        return [task(item) for item in items]
-    return _in_pool(task, items, names, min(jobs, len(items)))
+
+    def __init__(self, task: Callable, *, jobs: int = 1, scheduler: str | None = None,
+                 capacity: int = 1):
+        self.task = task
+        self.jobs = jobs
+        self.scheduler = scheduler
+        self.capacity = capacity
+        self._stack = ExitStack()
+        self._parallel = None
+        self._client = None
+        self._board: Board | None = None
+
+    def __enter__(self) -> TaskPool:
+        try:
+            self._start()
+        except BaseException:
+            self._stack.close()
+            raise
+        return self
+
+    def _start(self) -> None:
+        if self.scheduler is not None:
+            from gr1split.run.cluster import WORKER_WAIT_SECONDS, ClusterError, connect
+
+            self._client = connect(self.scheduler)
+            self._stack.callback(_close, self._client)
+            try:
+                self._client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+            except (OSError, TimeoutError) as exc:
+                raise ClusterError(f"the Dask scheduler at {self.scheduler} has no worker "
+                                   f"(waited {WORKER_WAIT_SECONDS:g} s): {exc}") from None
+        elif self.jobs > 1:
+            from joblib import Parallel, parallel_config
+
+            context = multiprocessing.get_context("fork")
+            self._board = Board(context, [""] * self.capacity)
+            key = id(self._board)
+            _RUNNING[key] = (self.task, self._board)
+            self._stack.callback(_RUNNING.pop, key)
+            self._stack.enter_context(parallel_config(backend="multiprocessing",
+                                                      context=context))
+            self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs))
+
+    def __exit__(self, *exc) -> None:
+        self._stack.close()
+
+    def map(self, items: Sequence, names: Sequence[str] | None = None) -> list:
+        """``[task(item) for item in items]``; ``names`` name the items in failures."""
+        items = list(items)
+        names = list(names) if names is not None else [f"task {k + 1}"
+                                                       for k in range(len(items))]
+        if self._client is not None:
+            return self._on_cluster(items, names)
+        if self._parallel is None or len(items) <= 1:
+            return [self.task(item) for item in items]
+        if len(items) > self.capacity:
+            raise ValueError(f"a batch of {len(items)} items, over the pool's {self.capacity}")
+        from joblib import delayed
+
+        board = self._board
+        board.names[:len(names)] = names  # read by the watcher, in this process
+        with watching(board):
+            return self._parallel(delayed(_in_worker)(id(board), slot, name, item)
+                                  for slot, (name, item) in enumerate(zip(names, items)))
+
+    def _on_cluster(self, items: list, names: list[str]) -> list:
+        from gr1split.run.cluster import ATTEMPTS, ClusterError, _distributed
+
+        distributed = _distributed()
+        futures = []
+        try:
+            futures = self._client.map(self.task, items, pure=False, retries=ATTEMPTS - 1)
+            return self._client.gather(futures)
+        except RunError:
+            raise  # the time limit, from this process's own alarm
+        except distributed.KilledWorker as exc:
+            name = next((n for f, n in zip(futures, names) if f.key == exc.task), "a task")
+            raise ClusterError(f"{name} failed on the Dask cluster at {self.scheduler}: its "
+                               "worker was lost too many times (killed, or out of memory)"
+                               ) from None
+        except (OSError, TimeoutError, distributed.TimeoutError) as exc:
+            raise ClusterError(f"lost the Dask scheduler at {self.scheduler}: {exc}") from None
+        except Exception as exc:
+            raise ClusterError(f"a task failed on the Dask cluster at {self.scheduler}: "
+                               f"{describe_failure(exc)}") from None
 
 
-def _in_worker(key: int, slot: int, item):
+def _in_worker(key: int, slot: int, name: str, item):
     task, board = _RUNNING[key]
     board.start(slot)
     try:
         return task(item)
     except Exception as exc:
-        raise GameFailed(f"{board.names[slot]} failed in a worker: "
-                         f"{describe_failure(exc)}") from None
+        raise GameFailed(f"{name} failed in a worker: {describe_failure(exc)}") from None
     finally:
         board.finish(slot)
 
 
-def _in_pool(task: Callable, items: list, names: list[str], jobs: int) -> list:
-    """The items in a forked joblib pool, watched for lost workers."""
-    from joblib import Parallel, delayed, parallel_config
-
-    context = multiprocessing.get_context("fork")
-    board = Board(context, names)
-    key = id(board)
-    _RUNNING[key] = (task, board)
+def _close(client) -> None:
     try:
-        with watching(board), parallel_config(backend="multiprocessing", context=context):
-            return Parallel(n_jobs=jobs)(
-                delayed(_in_worker)(key, slot, item) for slot, item in enumerate(items)
-            )
-    finally:
-        del _RUNNING[key]
-
-
-def _on_cluster(task: Callable, items: list, names: list[str], scheduler: str) -> list:
-    """The items as Dask tasks on the cluster at ``scheduler``, one task an item."""
-    from gr1split.run.cluster import (
-        ATTEMPTS,
-        WORKER_WAIT_SECONDS,
-        ClusterError,
-        _distributed,
-        connect,
-    )
-
-    distributed = _distributed()
-    client = connect(scheduler)
-    futures = []
-    try:
-        client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
-        futures = client.map(task, items, pure=False, retries=ATTEMPTS - 1)
-        return client.gather(futures)
-    except RunError:
-        raise  # the time limit, from this process's own alarm
-    except distributed.KilledWorker as exc:
-        name = next((n for f, n in zip(futures, names) if f.key == exc.task), "a task")
-        raise ClusterError(f"{name} failed on the Dask cluster at {scheduler}: its worker "
-                           "was lost too many times (killed, or out of memory)") from None
-    except (OSError, TimeoutError, distributed.TimeoutError) as exc:
-        raise ClusterError(f"lost the Dask scheduler at {scheduler}: {exc}") from None
-    except Exception as exc:
-        raise ClusterError(f"a task failed on the Dask cluster at {scheduler}: "
-                           f"{describe_failure(exc)}") from None
-    finally:
-        try:
-            client.close(timeout=5)
-        except Exception:
-            pass  # the scheduler is gone: nothing to release
+        client.close(timeout=5)
+    except Exception:
+        pass  # the scheduler is gone: nothing to release
