@@ -157,3 +157,16 @@ def test_conformance_unrealizable_specs_have_a_core(name, init, verdict):
     assert not fresh(outside)
     for element in result.core:
         assert fresh(outside | {element}), element
+
+
+def test_the_dask_cluster_gives_the_same_core(tmp_path, run_cli):
+    # Each remote worker parses and encodes the spec from its text, once.
+    distributed = pytest.importorskip("distributed")
+    path = tmp_path / "spec.yaml"
+    path.write_text(CLI_SPEC)
+    local = run_cli("core", "--json", str(path))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        remote = run_cli("core", "--json", "--scheduler", cluster.scheduler_address, str(path))
+    assert remote[:2] == local[:2]
+    assert "batches of up to 2" in remote[2]
