@@ -132,25 +132,10 @@ init_option = click.option(
 )
 
 
-def solver_options(command):
-    """The options that choose how the game is solved."""
+def run_options(command):
+    """The options of any solving run: init mode, BDD manager, limits, messages."""
     options = [
-        click.option(
-            "--method",
-            type=click.Choice(["auto", "monolithic", "decompose"]),
-            default="auto",
-            show_default=True,
-            help="auto: decompose when every guarantee is a singleton, else monolithic.",
-        ),
         init_option,
-        click.option(
-            "--jobs",
-            "-j",
-            type=click.IntRange(min=1),
-            default=None,
-            help="Worker processes for the decomposed games "
-            "(default: $GR1SPLIT_JOBS, else the CPU count).",
-        ),
         click.option(
             "--bdd",
             type=click.Choice(["cudd", "autoref"]),
@@ -163,14 +148,6 @@ def solver_options(command):
             default="auto",
             show_default=True,
             help="CUDD's dynamic variable reordering; auto: on once the BDDs grow large.",
-        ),
-        click.option(
-            "--scheduler",
-            envvar="GR1SPLIT_SCHEDULER",
-            default=None,
-            metavar="ADDRESS",
-            help="Run the decomposed games on this dask.distributed scheduler "
-            "(tcp://host:port; also $GR1SPLIT_SCHEDULER). Needs gr1split[dask].",
         ),
         click.option(
             "--timeout",
@@ -189,20 +166,57 @@ def solver_options(command):
         click.option("-q", "--quiet", is_flag=True, help="No progress or timings on stderr."),
         click.option("-v", "--verbose", is_flag=True, help="Per-guarantee and per-game detail."),
     ]
+    return _apply(options, command)
+
+
+def _apply(options: list, command):
+    """Decorate ``command`` with ``options``, listed in --help in this order."""
     for option in reversed(options):
         command = option(command)
     return command
 
 
-def _solve(solver, report: Reporter, spec: str, spec_format: str | None, options: dict):
-    """Load SPEC, report its warnings, and run ``solver`` on it with the live view.
+def solver_options(command):
+    """The options that choose how the game is solved: the run's, and how the
+    decomposed games are played."""
+    options = [
+        click.option(
+            "--method",
+            type=click.Choice(["auto", "monolithic", "decompose"]),
+            default="auto",
+            show_default=True,
+            help="auto: decompose when every guarantee is a singleton, else monolithic.",
+        ),
+        click.option(
+            "--jobs",
+            "-j",
+            type=click.IntRange(min=1),
+            default=None,
+            help="Worker processes for the decomposed games "
+            "(default: $GR1SPLIT_JOBS, else the CPU count).",
+        ),
+        click.option(
+            "--scheduler",
+            envvar="GR1SPLIT_SCHEDULER",
+            default=None,
+            metavar="ADDRESS",
+            help="Run the decomposed games on this dask.distributed scheduler "
+            "(tcp://host:port; also $GR1SPLIT_SCHEDULER). Needs gr1split[dask].",
+        ),
+    ]
+    return run_options(_apply(options, command))
+
+
+def _solve(solver, report: Reporter, spec, spec_format: str | None, options: dict):
+    """Load SPEC (unless already loaded), report its warnings, and run ``solver``
+    on it with the live view.
 
     ``options`` are the :func:`solver_options` as click passes them, the
     keywords of :class:`gr1split.solve.Options`.
     """
     from gr1split.lang import loader
 
-    parsed = loader.load_spec(spec, spec_format)
+    parsed = loader.load_spec(spec, spec_format) if isinstance(spec, str) else spec
     for warning in parsed.warnings:
         report.info(str(warning))
     with report.progress() as progress:
@@ -225,8 +239,12 @@ def main():
 @spec_options
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
+@click.option("--explain", is_flag=True,
+              help="On an unrealizable spec, say why on stderr (with --json, also as "
+              "\"explanation\"): the failing goal-chain link, the guarantee the environment "
+              "keeps false, a forced deadlock.")
 @guarded
-def check(spec, spec_format, quiet, verbose, as_json, **options):
+def check(spec, spec_format, quiet, verbose, as_json, explain, **options):
     """Decide whether SPEC is realizable.
 
     Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
@@ -236,9 +254,11 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
       gr1split check --init all specs/grid_8x8_n4.structuredslugs
     """
     from gr1split import solve
+    from gr1split.lang import loader
 
     report = Reporter(quiet, verbose)
-    result = _solve(solve.check, report, spec, spec_format, options)
+    parsed = loader.load_spec(spec, spec_format)
+    result = _solve(solve.check, report, parsed, spec_format, options)
     for note in result.notes:
         report.info(f"note: {note}")
     for goal in result.decomposition.goals:
@@ -260,30 +280,45 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
         f"{result.seconds:.3f} s (encode {result.encode_seconds:.3f} s, "
         f"solve {result.solve_seconds:.3f} s, {result.bdd_nodes} BDD nodes)"
     )
+    out = result.to_json()
+    if explain and not result.realizable:
+        from gr1split.explain import explain as account
+
+        told = account(parsed, result, **options)
+        for line in told.lines:
+            click.echo(f"explanation: {line}", err=True)
+        out["explanation"] = told.data
     if as_json:
-        click.echo(json.dumps(result.to_json()))
+        click.echo(json.dumps(out))
     else:
         click.echo("realizable" if result.realizable else "unrealizable")
     sys.exit(0 if result.realizable else 1)
 
 
+def output_options(what: str):
+    """-o and --format, for a command that writes ``what``."""
+    return lambda command: _apply([
+        click.option(
+            "-o",
+            "--output",
+            type=click.Path(dir_okay=False, allow_dash=True),
+            default=None,
+            help=f"Where to write the {what} (default: standard output).",
+        ),
+        click.option(
+            "--format",
+            "output_format",
+            type=click.Choice(["json", "dot"]),
+            default=None,
+            help="Output format (default: from the extension of -o, else json).",
+        ),
+    ], command)
+
+
 @main.command()
 @spec_options
 @solver_options
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(dir_okay=False, allow_dash=True),
-    default=None,
-    help="Where to write the strategy (default: standard output).",
-)
-@click.option(
-    "--format",
-    "output_format",
-    type=click.Choice(["json", "dot"]),
-    default=None,
-    help="Output format (default: from the extension of -o, else json).",
-)
+@output_options("strategy")
 @guarded
 def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
@@ -323,33 +358,92 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
 
 @main.command()
 @spec_options
+@run_options
+@output_options("counter-strategy")
+@guarded
+def counter(spec, spec_format, quiet, verbose, output, output_format, **options):
+    """Write the environment's counter-strategy for an unrealizable SPEC.
+
+    Writes JSON (schema gr1split-counterstrategy, version 1) or Graphviz DOT:
+    the environment's input at every node, one successor per legal system
+    answer, and the memory (guarantee kept false, assumption worked towards,
+    ring). When SPEC is realizable, exits 1 and writes nothing. Computed in
+    one process: the same file for any machine or worker count.
+
+    \b
+    Example:
+      gr1split counter spec.yaml -o counter.json
+      gr1split verify --counter spec.yaml counter.json
+    """
+    import time
+
+    from gr1split import explain
+    from gr1split.outfile import write_output
+    from gr1split.output import counter_automaton, writers
+
+    report = Reporter(quiet, verbose)
+    result = _solve(explain.counter_strategy, report, spec, spec_format, options)
+    for note in result.notes:
+        report.info(f"note: {note}")
+    if result.automaton is None:
+        click.echo(f"gr1split: {spec}: realizable, no counter-strategy written", err=True)
+        sys.exit(1)
+    started = time.perf_counter()
+    text = counter_automaton.render(result.automaton, writers.format_for(output, output_format))
+    write_output(output, text)
+    report.info(
+        f"counter-strategy with {len(result.automaton.states)} nodes; "
+        f"encode {result.encode_seconds:.3f} s, fixpoint {result.solve_seconds:.3f} s "
+        f"({result.rings} rings), enumerate {result.enumerate_seconds:.3f} s, "
+        f"write {time.perf_counter() - started:.3f} s"
+    )
+
+
+@main.command()
+@spec_options
 @click.argument("strategy", metavar="STRATEGY.json", type=click.Path(dir_okay=False))
 @init_option
+@click.option("--counter", "is_counter", is_flag=True,
+              help="STRATEGY.json is a counter-strategy (gr1split-counterstrategy): check "
+              "that it wins for the environment.")
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
-def verify(spec, spec_format, strategy, init, quiet):
+def verify(spec, spec_format, strategy, init, is_counter, quiet):
     """Check STRATEGY.json against SPEC on the explicit automaton.
 
     Checks that every initial input has an initial node, that every node
     answers every legal input, that every edge obeys the system's safety and
-    the domains, and that no fair cycle misses a guarantee. Exit 0 when all
-    hold, 1 with the first violation when not. Uses no fixpoint of the solver.
+    the domains, and that no fair cycle misses a guarantee. With --counter,
+    checks a counter-strategy instead: a legal input at every node, one
+    successor per legal system answer, every assumption met and some
+    guarantee missed forever on every infinite play. Exit 0 when all hold, 1
+    with the first violation when not. Uses no fixpoint of the solver.
 
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o s.json
       gr1split verify specs/grid_5x5_n2.yaml s.json
+      gr1split verify --counter spec.yaml counter.json
     """
     from gr1split.lang import loader
-    from gr1split.output import verify as verifier
 
     report = Reporter(quiet, False)
     parsed = loader.load_spec(spec, spec_format)
-    data = verifier.load_strategy(strategy, parsed)
-    verdict = verifier.verify(parsed, data, init=init, source=strategy)
+    if is_counter:
+        from gr1split.output import verify_counter as verifier
+
+        data = verifier.load_counter(strategy, parsed)
+        verdict = verifier.verify_counter(parsed, data, init=init, source=strategy)
+        what = "counter-strategy"
+    else:
+        from gr1split.output import verify as verifier
+
+        data = verifier.load_strategy(strategy, parsed)
+        verdict = verifier.verify(parsed, data, init=init, source=strategy)
+        what = "strategy"
     if verdict.ok:
         click.echo("ok")
-        report.info(f"{strategy}: the strategy is correct for {spec}")
+        report.info(f"{strategy}: the {what} is correct for {spec}")
         sys.exit(0)
     click.echo(f"violation: {verdict.problem}")
     sys.exit(1)

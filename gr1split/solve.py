@@ -114,7 +114,7 @@ def check(spec: Spec, **options) -> CheckResult:
     Keyword options are the fields of :class:`Options`.
     """
     settings = Options(**options)
-    with _guarded_run(settings):
+    with guarded_run(settings):
         return _solve(spec, settings, strategy=False)[0]
 
 
@@ -135,7 +135,7 @@ def synthesize(spec: Spec, **options) -> SynthResult:
     spec is unrealizable. Keyword options are the fields of :class:`Options`.
     """
     settings = Options(**options)
-    with _guarded_run(settings):
+    with guarded_run(settings):
         result, game, plan, strategy_seconds = _solve(spec, settings, strategy=True)
         if plan is None:
             return SynthResult(result, None, strategy_seconds, 0.0)
@@ -145,7 +145,7 @@ def synthesize(spec: Spec, **options) -> SynthResult:
 
 
 @contextmanager
-def _guarded_run(settings: Options):
+def guarded_run(settings: Options):
     """The time limit, and CUDD's out-of-memory answer turned into a RunError."""
     with time_limit(settings.timeout):
         try:

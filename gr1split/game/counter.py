@@ -63,13 +63,17 @@ class EnvWin:
     iterations: int  # epre evaluations
 
 
-def epre(game: SymbolicGame, p, stuck_answers=None):
-    """epre(P): some legal input after which every legal system answer satisfies P.
+def epre_inputs(game: SymbolicGame, p, stuck_answers):
+    """The legal inputs after which every legal answer satisfies P: ``ρe ∧ ∀y'. ρs → P``.
 
-    ``stuck_answers`` is ``¬ρs`` when the caller has it already.
+    ``stuck_answers`` is ``¬ρs``. A relation over (s, x').
     """
-    blocked = ~game.sys_trans if stuck_answers is None else stuck_answers
-    every_answer = game.manager.or_forall(blocked, p, game.sys_next)
+    return game.env_trans & game.manager.or_forall(stuck_answers, p, game.sys_next)
+
+
+def epre(game: SymbolicGame, p, stuck_answers):
+    """epre(P) = ∃x'. ρe ∧ ∀y'. ρs → P (inside the domains); ``stuck_answers`` is ``¬ρs``."""
+    every_answer = game.manager.or_forall(stuck_answers, p, game.sys_next)
     return game.manager.and_exists(game.env_trans, every_answer, game.env_next) & game.domain
 
 
@@ -220,8 +224,7 @@ class CounterStrategy:
         for q in range(1, len(x_rings)):
             fresh = x_rings[q] & ~x_rings[q - 1]
             target = met | (inside & game.prime(x_rings[q - 1]))
-            every_answer = game.manager.or_forall(self.stuck_answers, target, game.sys_next)
-            chosen = chosen | (fresh & game.env_trans & every_answer)
+            chosen = chosen | (fresh & epre_inputs(game, target, self.stuck_answers))
         return least_input(game, chosen)
 
     def rank(self, holds: Callable[[object], bool], below: int | None = None) -> int:

@@ -21,14 +21,15 @@ _NODE_KEYS = ("id", "state", "memory", "next")
 _TOP_KEYS = ("format", "version", "env_vars", "sys_vars", "initial", "nodes")
 
 
-def load_strategy(path: str, spec: Spec | None = None) -> dict:
+def load_strategy(path: str, spec: Spec | None = None, kind: type | None = None) -> dict:
     """Read a strategy file (``-`` is standard input) and check its schema.
 
     Returns the JSON data. A problem with the file is a :class:`SpecError`
     naming the file: JSON syntax (at its line and column), a wrong format or
     version, a missing key, an id out of order, a value outside its declared
     domain, a successor id out of range. With ``spec``, the declared
-    variables and domains must also be the spec's.
+    variables and domains must also be the spec's. ``kind`` is the schema's
+    class (default :class:`StrategyFile`).
     """
     source = "<stdin>" if path == "-" else path
     start = Location(source, 1, 1)
@@ -49,7 +50,7 @@ def load_strategy(path: str, spec: Spec | None = None) -> dict:
     except json.JSONDecodeError as exc:
         where = Location(source, exc.lineno, exc.colno)
         raise SpecError(f"JSON syntax: {exc.msg}", where) from None
-    StrategyFile(data, source, spec)
+    (kind or StrategyFile)(data, source, spec)
     return data
 
 
@@ -79,23 +80,29 @@ class StrategyFile:
     A state tuple lists the values of the env variables, then the sys
     variables, in the spec's declaration order (the file's, without a spec).
     Every schema problem is a :class:`SpecError` at line 1, column 1 of the
-    file (the JSON parser keeps no places).
+    file (the JSON parser keeps no places). A schema with more keys
+    subclasses it (:mod:`gr1split.output.verify_counter`).
     """
+
+    FORMAT = FORMAT
+    VERSION = VERSION
+    NODE_KEYS = _NODE_KEYS
+    TOP_KEYS = _TOP_KEYS
 
     def __init__(self, data, source: str, spec: Spec | None):
         self.source = source
         if not isinstance(data, dict):
             raise self.error("the top level must be a JSON object")
-        for key in _TOP_KEYS:
+        for key in self.TOP_KEYS:
             if key not in data:
                 raise self.error(f"missing key {key!r}")
-        if data["format"] != FORMAT:
+        if data["format"] != self.FORMAT:
             found = json.dumps(data["format"])
-            raise self.error(f"\"format\" is {found}, expected \"{FORMAT}\"")
-        if type(data["version"]) is not int or data["version"] != VERSION:
+            raise self.error(f"\"format\" is {found}, expected \"{self.FORMAT}\"")
+        if type(data["version"]) is not int or data["version"] != self.VERSION:
             raise self.error(
                 f"\"version\" is {json.dumps(data['version'])}; "
-                f"this gr1split reads version {VERSION}"
+                f"this gr1split reads version {self.VERSION}"
             )
         declared = {}
         for owner in ("env_vars", "sys_vars"):
@@ -121,7 +128,7 @@ class StrategyFile:
         self._ids: dict[tuple[int, ...], tuple[list[int], list]] = {}
 
     def error(self, message: str) -> SpecError:
-        return SpecError(f"not a {FORMAT} file: {message}", Location(self.source, 1, 1))
+        return SpecError(f"not a {self.FORMAT} file: {message}", Location(self.source, 1, 1))
 
     def domain(self, value, where: str) -> tuple[int, int] | None:
         """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
@@ -166,24 +173,22 @@ class StrategyFile:
         if not isinstance(nodes, list):
             raise self.error("\"nodes\" must be a list")
         count = len(nodes)
-        wanted = set(self.names)
-        checks = []
+        self.checks = {}
         for name, domain in zip(self.names, self.domains):
             if domain is None:
-                checks.append((name, lambda v: type(v) is bool, "true or false"))
+                self.checks[name] = (lambda v: type(v) is bool, "true or false")
             else:
                 lo, hi = domain
-                checks.append((
-                    name,
+                self.checks[name] = (
                     lambda v, lo=lo, hi=hi: type(v) is int and lo <= v <= hi,
                     f"an integer in {lo}..{hi}",
-                ))
+                )
         self.states: list[tuple] = []
         self.succ: list[list[int]] = []
         for k, node in enumerate(nodes):
             if not isinstance(node, dict):
                 raise self.error(f"nodes[{k}] must be an object")
-            for key in _NODE_KEYS:
+            for key in self.NODE_KEYS:
                 if key not in node:
                     raise self.error(f"nodes[{k}] lacks the key {key!r}")
             if type(node["id"]) is not int or node["id"] != k:
@@ -191,25 +196,9 @@ class StrategyFile:
                     f"nodes[{k}] has id {json.dumps(node['id'])}; "
                     "ids must be 0..N-1 in list order"
                 )
-            if type(node["memory"]) is not int:
-                raise self.error(f"node {k}: \"memory\" must be an integer")
-            state = node["state"]
-            if not isinstance(state, dict):
-                raise self.error(f"node {k}: \"state\" must be an object")
-            if len(state) != len(wanted) or not wanted.issuperset(state):
-                unknown = sorted(set(state) - wanted)
-                if unknown:
-                    raise self.error(f"node {k}: state assigns {unknown[0]!r}, undeclared")
-                missing = [name for name in self.names if name not in state]
-                raise self.error(f"node {k}: state lacks a value for {missing[0]!r}")
-            values = []
-            for name, ok, expected in checks:
-                value = state[name]
-                if not ok(value):
-                    shown = json.dumps(value)
-                    raise self.error(f"node {k}: {name} = {shown} is not {expected}")
-                values.append(value)
-            self.states.append(tuple(values))
+            self.read_memory(k, node["memory"])
+            self.states.append(self.read_values(f"node {k}: state", node["state"], self.names))
+            self.read_node(k, node)
             nxt = node["next"]
             if not isinstance(nxt, list):
                 raise self.error(f"node {k}: \"next\" must be a list of node ids")
@@ -220,6 +209,33 @@ class StrategyFile:
                         f"(there are {count} nodes)"
                     )
             self.succ.append(list(nxt))
+
+    def read_memory(self, k: int, memory) -> None:
+        if type(memory) is not int:
+            raise self.error(f"node {k}: \"memory\" must be an integer")
+
+    def read_node(self, k: int, node: dict) -> None:
+        """A subclass's hook for the keys of its schema (none here)."""
+
+    def read_values(self, what: str, values, names: list[str]) -> tuple:
+        """The values of ``names`` in the object ``values`` (exactly those keys, in domain)."""
+        if not isinstance(values, dict):
+            raise self.error(f"{what} must be an object")
+        wanted = set(names)
+        if len(values) != len(wanted) or not wanted.issuperset(values):
+            unknown = sorted(set(values) - wanted)
+            if unknown:
+                raise self.error(f"{what} assigns {unknown[0]!r}, undeclared")
+            missing = [name for name in names if name not in values]
+            raise self.error(f"{what} lacks a value for {missing[0]!r}")
+        out = []
+        for name in names:
+            value = values[name]
+            ok, expected = self.checks[name]
+            if not ok(value):
+                raise self.error(f"{what}: {name} = {json.dumps(value)} is not {expected}")
+            out.append(value)
+        return tuple(out)
 
     def read_initial(self, initial) -> None:
         if not isinstance(initial, list):

@@ -1,0 +1,178 @@
+"""The explicit counter-strategy automaton and its files (DESIGN section 9).
+
+:func:`enumerate_counter` walks a :class:`gr1split.game.counter.CounterStrategy`
+breadth-first from its initial nodes. A node is a state with the memory
+(guarantee j kept false, assumption i worked towards; its ring r of Z is the
+state's rank), the input the environment plays there, and one successor per
+system answer legal after that input, in value order (none: the system is
+stuck). The memory moves to i⊕1 on a transition where φi holds, and to a
+fresh guarantee (the least j whose ``Y[r'][j]`` holds the state) when the
+play drops to a smaller ring r'. Nodes come in discovery order, successors in
+value order, so the automaton depends on the spec alone.
+
+JSON (schema ``gr1split-counterstrategy`` version 1): ``{"format", "version",
+"env_vars", "sys_vars", "initial_input": {...}, "initial": [ids], "nodes":
+[{"id", "state", "input", "memory": {"guarantee", "assumption", "ring"},
+"next"}]}``, one node a line; indices are 0-based positions in sys_prog and
+env_prog (an empty list is one formula TRUE, index 0). DOT: one Graphviz node
+per automaton node, labelled with its state, input and memory.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+from gr1split.game.counter import CounterStrategy
+from gr1split.output.automaton import StateCodec
+from gr1split.output.strategy_file import show_value
+
+FORMAT_NAME = "gr1split-counterstrategy"
+FORMAT_VERSION = 1
+
+
+@dataclass
+class CounterAutomaton:
+    """Nodes (state, memory) with the environment's input and the successors."""
+
+    env_vars: dict[str, str | list[int]]
+    sys_vars: dict[str, str | list[int]]
+    initial_input: tuple = ()
+    states: list[tuple] = field(default_factory=list)  # env vars then sys vars
+    inputs: list[tuple] = field(default_factory=list)  # the input played at the node
+    memory: list[tuple[int, int, int]] = field(default_factory=list)  # (j, i, r)
+    next: list[list[int]] = field(default_factory=list)
+    initial: list[int] = field(default_factory=list)
+
+
+def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
+    """The automaton of ``strategy`` reachable from its initial nodes under ``init``."""
+    game = strategy.game
+    bdd = game.bdd
+    spec = game.spec
+    codec = StateCodec(game)
+    n_env = len(spec.env_vars)
+    auto = CounterAutomaton({n: v.domain for n, v in spec.env_vars.items()},
+                            {n: v.domain for n, v in spec.sys_vars.items()})
+    x0 = strategy.initial_input(init)
+    auto.initial_input = codec.values(
+        {**bdd.pick(x0, care_vars=game.env_bits), **dict.fromkeys(game.sys_bits, False)},
+        False)[:n_env]
+    index: dict[tuple, int] = {}
+    ranks: list[int] = []
+    assignments: list[dict] = []
+
+    def in_set(assignment: dict):
+        return lambda u: bdd.let(assignment, u) == bdd.true
+
+    def node(state: tuple, assignment: dict, j: int, i: int, r: int) -> int:
+        key = (state, j, i)
+        if key not in index:
+            index[key] = len(auto.states)
+            auto.states.append(state)
+            auto.memory.append((j, i, r))
+            auto.next.append([])
+            auto.inputs.append(())
+            ranks.append(r)
+            assignments.append(assignment)
+        return index[key]
+
+    starts = sorted(codec.values(a, False) for a in
+                    bdd.pick_iter(strategy.initial_states(init, x0), care_vars=game.state_bits))
+    for state in starts:
+        assignment = codec.assignment(state)
+        holds = in_set(assignment)
+        r = strategy.rank(holds)
+        auto.initial.append(node(state, assignment, strategy.guarantee(r, holds), 0, r))
+
+    count = len(game.env_prog)
+    all_next = game.env_next + game.sys_next
+    done = 0
+    while done < len(auto.states):
+        state, current = auto.states[done], assignments[done]
+        j, i, r = auto.memory[done]
+        played = bdd.let(current, strategy.moves(r, j, i))
+        picked = bdd.pick(played, care_vars=all_next)
+        auto.inputs[done] = codec.values(picked, True)[:n_env]
+        answers = bdd.let(current, game.sys_trans) & _cube(bdd, picked, game.env_next)
+        met_here = bdd.let(current, game.env_prog[i])
+        successors = []
+        for nxt in sorted(codec.next_states(answers)):
+            assignment = codec.assignment(nxt)
+            holds = in_set(assignment)
+            met = met_here == bdd.true or (
+                met_here != bdd.false and bdd.let(_primed(assignment), met_here) == bdd.true)
+            i_next = (i + 1) % count if met else i
+            if r > 1 and holds(strategy.rings.z[r - 1]):
+                r_next = strategy.rank(holds, below=r - 1)
+                j_next = strategy.guarantee(r_next, holds)
+            else:
+                r_next, j_next = r, j
+            successors.append(node(nxt, assignment, j_next, i_next, r_next))
+        auto.next[done] = successors
+        done += 1
+    return auto
+
+
+def _cube(bdd, assignment: dict, names: list[str]):
+    """The conjunction fixing ``names`` to their values in ``assignment``."""
+    return bdd.cube({name: assignment[name] for name in names})
+
+
+def _primed(assignment: dict) -> dict:
+    return {name + "'": value for name, value in assignment.items()}
+
+
+def to_json(auto: CounterAutomaton) -> str:
+    """The JSON text of a counter-strategy, one node a line."""
+    env_names, names = list(auto.env_vars), [*auto.env_vars, *auto.sys_vars]
+    head = {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "env_vars": auto.env_vars,
+        "sys_vars": auto.sys_vars,
+        "initial_input": dict(zip(env_names, auto.initial_input)),
+        "initial": auto.initial,
+    }
+    lines = [json.dumps(head)[:-1] + ', "nodes": [']
+    last = len(auto.states) - 1
+    for k, (state, x, (j, i, r), successors) in enumerate(
+        zip(auto.states, auto.inputs, auto.memory, auto.next)
+    ):
+        node = {"id": k, "state": dict(zip(names, state)), "input": dict(zip(env_names, x)),
+                "memory": {"guarantee": j, "assumption": i, "ring": r}, "next": successors}
+        lines.append(json.dumps(node) + ("," if k < last else ""))
+    lines.append("]}")
+    return "\n".join(lines) + "\n"
+
+
+def to_dot(auto: CounterAutomaton) -> str:
+    """The Graphviz DOT text of a counter-strategy; a stuck node is drawn red."""
+    env_names, names = list(auto.env_vars), [*auto.env_vars, *auto.sys_vars]
+
+    def show(pairs) -> str:
+        return ", ".join(f"{n}={show_value(v)}" for n, v in pairs)
+
+    lines = ["digraph counterstrategy {", '  node [shape=box, fontname="monospace"];',
+             f'  label="initial input {show(zip(env_names, auto.initial_input))}";']
+    for k, (state, x, (j, i, r)) in enumerate(zip(auto.states, auto.inputs, auto.memory)):
+        label = (f"{k}: {show(zip(names, state))}\\ninput {show(zip(env_names, x))}"
+                 f"\\nguarantee {j}, assumption {i}, ring {r}")
+        stuck = ", color=red" if not auto.next[k] else ""
+        lines.append(f'  n{k} [label="{label}"{stuck}];')
+    for k in auto.initial:
+        lines.append(f'  init{k} [shape=point, label=""];')
+        lines.append(f"  init{k} -> n{k};")
+    for k, successors in enumerate(auto.next):
+        for v in successors:
+            lines.append(f"  n{k} -> n{v};")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def render(auto: CounterAutomaton, fmt: str) -> str:
+    if fmt == "json":
+        return to_json(auto)
+    if fmt == "dot":
+        return to_dot(auto)
+    raise ValueError(f"unknown output format {fmt!r}; expected json or dot")
