@@ -152,6 +152,29 @@ def _connected(cells: set[Cell]) -> bool:
     return len(seen) == len(cells)
 
 
+def wall_off(world: Gridworld) -> Gridworld:
+    """The same instance with one goal pair made impossible (``--unrealizable``).
+
+    The robot's cell a_i of the last pair that allows it is walled in: its
+    free 4-neighbours become walls. That pair must leave every other goal
+    cell, both start cells and the rest of the free cells connected, so the
+    agent can still meet all its assumptions, while the robot can never be at
+    a_i: the spec is unrealizable.
+    """
+    walls = set(world.walls)
+    keep = {world.agent_start, world.robot_start, *(c for pair in world.goals for c in pair)}
+    for a, _ in reversed(world.goals):
+        x, y = a
+        ring = {c for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1))
+                if 0 <= c[0] < world.size and 0 <= c[1] < world.size and c not in walls}
+        rest = set(_cells(world.size)) - walls - ring - {a}
+        if a not in (world.agent_start, world.robot_start) and not ring & keep and (
+                _connected(rest)):
+            return Gridworld(world.size, tuple(sorted(walls | ring)), world.goals,
+                             world.agent_start, world.robot_start)
+    raise ValueError("no goal pair can be walled off in this instance")
+
+
 def world_spec(world: Gridworld) -> Spec:
     """The GR(1) spec of an instance, in the YAML schema."""
     domain = f"0..{world.size - 1}"
@@ -288,6 +311,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, required=True, help="random seed")
     parser.add_argument(
+        "--unrealizable",
+        action="store_true",
+        help="wall in one robot goal cell (the spec becomes unrealizable; file suffix _u)",
+    )
+    parser.add_argument(
         "--format",
         choices=("yaml", "slugs", "both"),
         default="both",
@@ -303,15 +331,20 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         world = make_world(args.size, args.density, args.goals, args.seed)
+        if args.unrealizable:
+            world = wall_off(world)
     except ValueError as error:
         parser.error(str(error))
     prefix = args.output or str(
         PROJECT_ROOT
         / "specs"
         / f"grid_{args.size}x{args.size}_d{args.density}_n{args.goals}_s{args.seed}"
+        f"{'_u' if args.unrealizable else ''}"
     )
     spec = world_spec(world)
     comment = describe(world, args.density, args.seed)
+    if args.unrealizable:
+        comment += "\n--unrealizable: a robot goal cell is walled in"
     outputs = []
     if args.format in ("yaml", "both"):
         outputs.append((Path(prefix + ".yaml"), to_yaml(spec, comment)))
