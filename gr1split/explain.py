@@ -23,6 +23,7 @@ from gr1split.game.counter import (
     env_wins_initially,
     epre_inputs,
     forced_deadlock,
+    guarantee_order,
     least_input,
 )
 from gr1split.game.decompose import GameSpec, detect, play
@@ -101,7 +102,7 @@ def _env_win(game: SymbolicGame, settings: Options):
             progress.game("counter-strategy", "Z ring", ring, len(game.bdd))
 
     win = env_winning(game, stop=lambda z: env_wins_initially(game, z, settings.init),
-                      on_ring=on_ring)
+                      on_ring=on_ring, order=guarantee_order(game))
     if not env_wins_initially(game, win.region, settings.init):
         return win, None
     return win, CounterStrategy(game, win)

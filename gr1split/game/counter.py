@@ -45,12 +45,14 @@ class CounterRings:
 
     ``z[r]`` is Z_r (``z[0]`` FALSE); ``y[r][j]`` and ``x[r][j][i]`` (a list
     of rings, ``[0]`` FALSE) exist for r >= 1 and for the guarantees j
-    computed in ring r (all of them, except in a ring cut short by ``stop``).
+    computed in ring r (all of them, except in a ring cut short by ``stop``;
+    the others are None).
     """
 
     z: list = field(default_factory=list)
     y: list[list] = field(default_factory=list)
     x: list[list[list[list]]] = field(default_factory=list)
+    order: list[int] = field(default_factory=list)  # the guarantees in the order tried
 
 
 @dataclass
@@ -88,34 +90,37 @@ def env_wins_initially(game: SymbolicGame, region, init: str) -> bool:
 
 
 def env_winning(game: SymbolicGame, *, stop: Callable[[object], bool] | None = None,
-                on_ring: Callable[[int], None] | None = None) -> EnvWin:
+                on_ring: Callable[[int], None] | None = None,
+                order: list[int] | None = None) -> EnvWin:
     """¬W = μZ. OR_j νY. AND_i μX. epre((¬ψj ∨ Z') ∧ (φi ∨ X') ∧ Y'), with its rings.
 
+    The guarantees are taken in ``order`` (default: spec order); the order
+    changes the rings kept, never the region when run to the end.
+
     ``stop(z)``, when given, is asked before the first ring and after each
-    guarantee's νY (with z the union so far, ``Z_(r-1) ∨ Y[r][0] ∨ ... ∨
-    Y[r][j]``); when it answers True the iteration ends there (the ring is
-    kept, cut short), and the region returned is that union, a subset of ¬W
-    on which the counter-strategy of the kept rings is still sound: every
+    guarantee's νY (with z the union so far, ``Z_(r-1) ∨ Y[r][j]`` over the
+    guarantees done); when it answers True the iteration ends there (the ring
+    is kept, cut short), and the region returned is that union, a subset of
+    ¬W on which the counter-strategy of the kept rings is still sound: every
     state of ``Y[r][j]`` stays in ``Y[r][j]`` or drops below ring r.
     """
     bdd = game.bdd
+    order = list(range(len(game.sys_prog))) if order is None else order
     stuck_answers = ~game.sys_trans
-    rings = CounterRings([bdd.false], [[]], [[]])
+    rings = CounterRings([bdd.false], [[]], [[]], order)
     iterations = 0
     z = bdd.false
     if stop is not None and stop(z):
         return EnvWin(z, rings, False, iterations)
     while True:
-        escape_z = game.prime(z)
-        ys, xs = [], []
+        ys: list = [None] * len(game.sys_prog)
+        xs: list = [None] * len(game.sys_prog)
         union = z
         stopped = False
-        for goal in game.sys_prog:
-            y, x_rings, work = keep_false(game, ~goal | escape_z, stuck_answers)
+        for j in order:
+            ys[j], xs[j], work = keep_false(game, game.sys_prog[j], z, stuck_answers)
             iterations += work
-            ys.append(y)
-            xs.append(x_rings)
-            union = union | y
+            union = union | ys[j]
             if stop is not None and stop(union):
                 stopped = True
                 break
@@ -132,25 +137,51 @@ def env_winning(game: SymbolicGame, *, stop: Callable[[object], bool] | None = N
             return EnvWin(z, rings, False, iterations)
 
 
-def keep_false(game: SymbolicGame, escape, stuck_answers):
-    """νY. AND_i μX. epre(E ∧ (φi ∨ X') ∧ Y') for a transition predicate E.
+def keep_false(game: SymbolicGame, goal, z, stuck_answers):
+    """νY. AND_i μX. epre((¬ψ ∨ Z') ∧ (φi ∨ X') ∧ Y') for the guarantee ψ = ``goal``.
 
-    E is ``¬ψj ∨ Z'``. Returns Y, the rings of each μX at the fixpoint
-    (``[0]`` FALSE), and the epre evaluations done.
+    Computed as Y := Y ∧ AND_i μX. ..., which has the same greatest fixpoint,
+    so each μX may stop as soon as it covers Y (the rest of it is cut by the
+    conjunction, and the rings so far cover every state a node can be in).
+    When ψ and every φi are state predicates, the epre splits by the current
+    state: ``(¬ψ ∧ φi ∧ epre(Y')) ∨ (¬ψ ∧ ¬φi ∧ epre((X ∧ Y)')) ∨ (ψ ∧ φi ∧
+    epre((Z ∧ Y)')) ∨ (ψ ∧ ¬φi ∧ epre((Z ∧ X ∧ Y)'))``, epres of next-state
+    sets only (as the system's solver does with cpre). Returns Y, the rings
+    of each μX at the fixpoint (``[0]`` FALSE), and the epre evaluations done.
     """
     bdd = game.bdd
+    separated = not game.transition_assumptions and not game.uses_next(goal)
+    escape = ~goal | game.prime(z)
+    stuck_only = epre(game, bdd.false, stuck_answers)  # epre(∅'): a stuck system
     y = game.domain
     work = 0
     while True:
-        inside = escape & game.prime(y)
-        meet = bdd.true
+        if separated:
+            free = epre(game, game.prime(y), stuck_answers)
+            zy = z & y
+            at_goal = stuck_only if zy == bdd.false else epre(game, game.prime(zy),
+                                                              stuck_answers)
+        else:
+            inside = escape & game.prime(y)
+        meet = y
         all_rings = []
         for assumption in game.env_prog:
-            met = inside & assumption
             x = bdd.false
             x_rings = [x]
-            while True:
-                x_new = epre(game, met | (inside & game.prime(x)), stuck_answers)
+            if separated:
+                met = (~goal & assumption & free) | (goal & assumption & at_goal)
+            else:
+                met = inside & assumption
+            while (y & ~x) != bdd.false:  # until X covers Y (or its fixpoint)
+                if separated:
+                    xy = x & y
+                    off_goal = epre(game, game.prime(xy), stuck_answers)
+                    zxy = z & xy
+                    on_goal = stuck_only if zxy == bdd.false else epre(
+                        game, game.prime(zxy), stuck_answers)
+                    x_new = met | (~assumption & ((~goal & off_goal) | (goal & on_goal)))
+                else:
+                    x_new = epre(game, met | (inside & game.prime(x)), stuck_answers)
                 work += 1
                 if x_new == x:
                     break
@@ -161,6 +192,33 @@ def keep_false(game: SymbolicGame, escape, stuck_answers):
         if meet == y:
             return y, all_rings, work
         y = meet
+
+
+def reachable(game: SymbolicGame):
+    """The states some play reaches: μR. (θe ∧ θs) ∨ post(R), on legal moves of both players."""
+    bdd = game.bdd
+    everything = game.state_bits
+    r = game.env_init & game.sys_init
+    while True:
+        step = game.manager.and_exists(r & game.env_trans, game.sys_trans, everything)
+        grown = r | bdd.let(game.to_current, step)
+        if grown == r:
+            return r
+        r = grown
+
+
+def guarantee_order(game: SymbolicGame) -> list[int]:
+    """The guarantees to try first: those no play can ever meet, then the rest (spec order).
+
+    A guarantee that holds in no reachable state (on no reachable transition,
+    for a transition goal) the environment keeps false by just meeting its
+    assumptions: it is the likeliest culprit, and its νY is the cheapest.
+    """
+    seen = reachable(game)
+    on_moves = seen & game.env_trans & game.sys_trans & game.prime(seen)
+    never = [j for j, goal in enumerate(game.sys_prog)
+             if goal & (on_moves if game.uses_next(goal) else seen) == game.bdd.false]
+    return never + [j for j in range(len(game.sys_prog)) if j not in never]
 
 
 def forced_deadlock(game: SymbolicGame) -> list:
@@ -243,8 +301,9 @@ class CounterStrategy:
         return hi
 
     def guarantee(self, r: int, holds: Callable[[object], bool]) -> int:
-        """The least guarantee j with the state in ``Y[r][j]``."""
-        return next(j for j, y in enumerate(self.rings.y[r]) if holds(y))
+        """The first guarantee j (in the order tried) with the state in ``Y[r][j]``."""
+        ys = self.rings.y[r]
+        return next(j for j in self.rings.order if ys[j] is not None and holds(ys[j]))
 
     def initial_input(self, init: str):
         """The initial input x0 the environment picks, as a BDD cube over input bits.

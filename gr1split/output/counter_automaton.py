@@ -59,13 +59,18 @@ def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
         {**bdd.pick(x0, care_vars=game.env_bits), **dict.fromkeys(game.sys_bits, False)},
         False)[:n_env]
     index: dict[tuple, int] = {}
-    ranks: list[int] = []
-    assignments: list[dict] = []
+    known: dict[tuple, tuple[dict, int]] = {}  # state -> (its bits, its rank)
 
     def in_set(assignment: dict):
         return lambda u: bdd.let(assignment, u) == bdd.true
 
-    def node(state: tuple, assignment: dict, j: int, i: int, r: int) -> int:
+    def seen(state: tuple) -> tuple[dict, int]:
+        if state not in known:
+            assignment = codec.assignment(state)
+            known[state] = (assignment, strategy.rank(in_set(assignment)))
+        return known[state]
+
+    def node(state: tuple, j: int, i: int, r: int) -> int:
         key = (state, j, i)
         if key not in index:
             index[key] = len(auto.states)
@@ -73,50 +78,44 @@ def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
             auto.memory.append((j, i, r))
             auto.next.append([])
             auto.inputs.append(())
-            ranks.append(r)
-            assignments.append(assignment)
         return index[key]
 
     starts = sorted(codec.values(a, False) for a in
                     bdd.pick_iter(strategy.initial_states(init, x0), care_vars=game.state_bits))
     for state in starts:
-        assignment = codec.assignment(state)
-        holds = in_set(assignment)
-        r = strategy.rank(holds)
-        auto.initial.append(node(state, assignment, strategy.guarantee(r, holds), 0, r))
+        assignment, r = seen(state)
+        auto.initial.append(node(state, strategy.guarantee(r, in_set(assignment)), 0, r))
 
+    # The legal answers depend on the state only through the variables sys_safety reads.
+    support = game.bdd.support(game.sys_trans)
+    read = [k for k, name in enumerate(spec.variables)
+            if any(b in support for b in game.bits[name])]
+    answers_at: dict[tuple, list[tuple]] = {}
     count = len(game.env_prog)
-    all_next = game.env_next + game.sys_next
+    no_answer = bdd.cube(dict.fromkeys(game.sys_next, False))
     done = 0
     while done < len(auto.states):
-        state, current = auto.states[done], assignments[done]
+        state = auto.states[done]
+        current = seen(state)[0]
         j, i, r = auto.memory[done]
-        played = bdd.let(current, strategy.moves(r, j, i))
-        picked = bdd.pick(played, care_vars=all_next)
-        auto.inputs[done] = codec.values(picked, True)[:n_env]
-        answers = bdd.let(current, game.sys_trans) & _cube(bdd, picked, game.env_next)
+        played = bdd.let(current, strategy.moves(r, j, i))  # one input x': a cube
+        x = codec.next_states(played & no_answer)[0][:n_env]
+        auto.inputs[done] = x
+        key = (tuple(state[k] for k in read), x)
+        if key not in answers_at:
+            answers_at[key] = sorted(codec.next_states(bdd.let(current, game.sys_trans) & played))
         met_here = bdd.let(current, game.env_prog[i])
         successors = []
-        for nxt in sorted(codec.next_states(answers)):
-            assignment = codec.assignment(nxt)
-            holds = in_set(assignment)
+        for nxt in answers_at[key]:
+            assignment, r_next = seen(nxt)
             met = met_here == bdd.true or (
                 met_here != bdd.false and bdd.let(_primed(assignment), met_here) == bdd.true)
             i_next = (i + 1) % count if met else i
-            if r > 1 and holds(strategy.rings.z[r - 1]):
-                r_next = strategy.rank(holds, below=r - 1)
-                j_next = strategy.guarantee(r_next, holds)
-            else:
-                r_next, j_next = r, j
-            successors.append(node(nxt, assignment, j_next, i_next, r_next))
+            j_next = strategy.guarantee(r_next, in_set(assignment)) if r_next < r else j
+            successors.append(node(nxt, j_next, i_next, r_next))
         auto.next[done] = successors
         done += 1
     return auto
-
-
-def _cube(bdd, assignment: dict, names: list[str]):
-    """The conjunction fixing ``names`` to their values in ``assignment``."""
-    return bdd.cube({name: assignment[name] for name in names})
 
 
 def _primed(assignment: dict) -> dict:
