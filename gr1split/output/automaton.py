@@ -68,6 +68,21 @@ class StateCodec:
         }
         self._all_next = (1 << len(self._next_bits)) - 1
 
+    @property
+    def lows(self) -> list[int]:
+        """Every variable at its least value (Booleans as 0)."""
+        return self._lows.copy()
+
+    def next_bit(self, name: str) -> tuple[int, int, int]:
+        """A next bit's (variable position, weight, flag)."""
+        return self._next_bits[name]
+
+    def typed(self, values: list[int]) -> tuple:
+        """Integer values as a state tuple (Booleans as bool)."""
+        for position in self._booleans:
+            values[position] = bool(values[position])
+        return tuple(values)
+
     def values(self, assignment: dict, primed: bool) -> tuple:
         out = self._lows.copy()
         for name, position, weight in self._weights["'" if primed else ""]:

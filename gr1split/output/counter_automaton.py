@@ -86,27 +86,27 @@ def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
         assignment, r = seen(state)
         auto.initial.append(node(state, strategy.guarantee(r, in_set(assignment)), 0, r))
 
-    # The legal answers depend on the state only through the variables sys_safety reads.
-    support = game.bdd.support(game.sys_trans)
-    read = [k for k, name in enumerate(spec.variables)
-            if any(b in support for b in game.bits[name])]
-    answers_at: dict[tuple, list[tuple]] = {}
+    answers_at = _Cofactors(game, game.sys_trans)  # over (x', y')
+    met_at = [_Cofactors(game, assumption) for assumption in game.env_prog]
+    no_input = bdd.cube(dict.fromkeys(game.env_next, False))
+    answer_lists: dict = {}  # the BDD of the legal y' -> their values, in value order
     count = len(game.env_prog)
-    no_answer = bdd.cube(dict.fromkeys(game.sys_next, False))
     done = 0
     while done < len(auto.states):
         state = auto.states[done]
         current = seen(state)[0]
         j, i, r = auto.memory[done]
         played = bdd.let(current, strategy.moves(r, j, i))  # one input x': a cube
-        x = codec.next_states(played & no_answer)[0][:n_env]
+        x, x_bits = _cube_values(codec, played)
+        x = x[:n_env]
         auto.inputs[done] = x
-        key = (tuple(state[k] for k in read), x)
-        if key not in answers_at:
-            answers_at[key] = sorted(codec.next_states(bdd.let(current, game.sys_trans) & played))
-        met_here = bdd.let(current, game.env_prog[i])
+        legal = bdd.let(x_bits, answers_at.at(state, current))  # over y'
+        if legal not in answer_lists:
+            answer_lists[legal] = sorted(v[n_env:] for v in codec.next_states(legal & no_input))
+        met_here = met_at[i].at(state, current)
         successors = []
-        for nxt in answers_at[key]:
+        for y in answer_lists[legal]:
+            nxt = x + y
             assignment, r_next = seen(nxt)
             met = met_here == bdd.true or (
                 met_here != bdd.false and bdd.let(_primed(assignment), met_here) == bdd.true)
@@ -116,6 +116,50 @@ def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
         auto.next[done] = successors
         done += 1
     return auto
+
+
+class _Cofactors:
+    """``u`` with the current bits of a state fixed, cached by the values of the
+    variables ``u`` reads (most states share a few projections)."""
+
+    def __init__(self, game, u):
+        support = game.bdd.support(u)
+        self.read = [k for k, name in enumerate(game.spec.variables)
+                     if any(b in support for b in game.bits[name])]
+        self.bdd = game.bdd
+        self.u = u
+        self.cache: dict[tuple, object] = {}
+
+    def at(self, state: tuple, current: dict):
+        key = tuple(state[k] for k in self.read)
+        hit = self.cache.get(key)
+        if hit is None:
+            hit = self.cache[key] = self.bdd.let(current, self.u)
+        return hit
+
+
+def _cube_values(codec: StateCodec, cube) -> tuple[tuple, dict]:
+    """The next values fixed by a cube over next bits (bits it leaves free read 0),
+    and the bits it fixes."""
+    succ = codec.bdd.succ
+    values = codec.lows
+    bits = {}
+    node, value = cube, True
+    while True:
+        if node.negated:
+            value = not value
+        if node.var is None:
+            assert value, "not a cube"
+            return codec.typed(values), bits
+        _, low, high = succ(node)
+        raised = low.var is None and value == low.negated  # the low branch is FALSE
+        bits[node.var] = raised
+        if raised:
+            position, weight, _ = codec.next_bit(node.var)
+            values[position] += weight
+            node = high
+        else:
+            node = low
 
 
 def _primed(assignment: dict) -> dict:
