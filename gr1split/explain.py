@@ -24,6 +24,7 @@ from gr1split.game.counter import (
     epre_inputs,
     forced_deadlock,
     guarantee_order,
+    keep_false,
     least_input,
 )
 from gr1split.game.decompose import GameSpec, detect, play
@@ -150,12 +151,20 @@ def explain(spec: Spec, result: CheckResult, **options) -> Explanation:
                          f"{shown_input}: the spec is lost at the start")
         deadlock = _deadlock_run(game, codec, settings.init)
         data["deadlock"] = deadlock
+        alone = _kept_alone(game, win)
         kept = []
         for state in starts:
             holds = _holds(game, codec.assignment(state))
-            j = strategy.guarantee(strategy.rank(holds), holds)
-            kept.append({"state": dict(zip(names, state)),
-                         "guarantee": _element(spec, "sys_prog", j)})
+            # The guarantee kept false from the start; else those the play is forced to
+            # keep false from some point on (the environment picks as the play goes).
+            found = [j for j in win.rings.order if holds(alone[j])] or [
+                j for j in win.rings.order if alone[j] != game.bdd.false]
+            entry = {"state": dict(zip(names, state)),
+                     "guarantee": _element(spec, "sys_prog", found[0]) if len(found) == 1 or (
+                         holds(alone[found[0]])) else None}
+            if entry["guarantee"] is None:
+                entry["one_of"] = [_element(spec, "sys_prog", j) for j in found]
+            kept.append(entry)
         data["kept_false"] = kept
         if deadlock is None and kept:
             lines.append(_kept_text(spec, shown_input, starts, kept, names))
@@ -196,22 +205,38 @@ def _named(spec: Spec, element: dict) -> str:
     return f"{word} {number} ({spec.source}:{element['line']}: \"{element['formula']}\")"
 
 
+def _kept_alone(game: SymbolicGame, win) -> list:
+    """Per guarantee j, where the environment keeps ψj false forever while meeting its
+    assumptions: ``νY. AND_i μX. epre(¬ψj ∧ (φi ∨ X') ∧ Y')``, ring 1 of ¬W, completed
+    for the guarantees the early exit skipped."""
+    stuck_answers = ~game.sys_trans
+    ring = win.rings.y[1] if len(win.rings.y) > 1 else [None] * len(game.sys_prog)
+    return [y if y is not None else keep_false(game, goal, game.bdd.false, stuck_answers)[0]
+            for goal, y in zip(game.sys_prog, ring)]
+
+
 def _kept_text(spec: Spec, shown_input: str, starts: list, kept: list, names) -> str:
-    guarantees = sorted({k["guarantee"]["index"] for k in kept})
     assumptions = "while meeting every assumption" if spec.env_prog else (
         "(env_prog is empty: every play meets the assumptions)")
-    if len(guarantees) == 1:
+    chosen = {k["guarantee"]["index"] if k["guarantee"] else None for k in kept}
+    if len(chosen) == 1 and None not in chosen:
         which = _named(spec, kept[0]["guarantee"])
         return (f"from the initial input {shown_input}, the environment keeps {which} false "
-                f"forever {assumptions}, whatever the system does")
-    shown = [f"{show_state(names, state)}: guarantee {k['guarantee']['index'] + 1}"
-             for state, k in zip(starts[:5], kept[:5])]
+                f"from some point on, forever, {assumptions}, whatever the system does")
+    shown = [f"{show_state(names, state)}: " + (
+        f"guarantee {k['guarantee']['index'] + 1}" if k["guarantee"] else
+        "one of guarantees " + ", ".join(str(g["index"] + 1) for g in k["one_of"]) +
+        " as the play goes") for state, k in zip(starts[:5], kept[:5])]
     more = f"; and {len(kept) - 5} more" if len(kept) > 5 else ""
-    listed = ", ".join(_named(spec, next(k["guarantee"] for k in kept
-                                         if k["guarantee"]["index"] == g)) for g in guarantees)
-    return (f"from the initial input {shown_input}, the environment keeps one guarantee false "
-            f"forever {assumptions}, depending on the initial system value "
-            f"({'; '.join(shown)}{more}); the guarantees: {listed}")
+    named = {}
+    for k in kept:
+        for g in [k["guarantee"]] if k["guarantee"] else k["one_of"]:
+            named.setdefault(g["index"], _named(spec, g))
+    return (f"from the initial input {shown_input}, the environment keeps a guarantee false "
+            f"from some point on, forever, {assumptions}, which one depending on the system's "
+            "values "
+            f"({'; '.join(shown)}{more}); the guarantees: "
+            + ", ".join(named[g] for g in sorted(named)))
 
 
 def _chain(game: SymbolicGame, result: CheckResult, init: str, codec: StateCodec,
