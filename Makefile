@@ -1,7 +1,8 @@
 # gr1split: `make demo` checks a bundled spec, `make test` runs the suite.
 # Both create .venv/ (with gr1split installed in it) when it is missing.
 # `make bench` adds the benchmark-only extra (omega, matplotlib, psutil) and
-# runs scripts/bench.py in quick mode; results go to scripts/results/.
+# runs scripts/bench.py in quick mode (results go to scripts/results/), then
+# scripts/bench_counter.py (counter-strategies on unrealizable gridworlds).
 
 PYTHON ?= python3
 VENV := .venv
@@ -43,6 +44,7 @@ $(BENCH_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
 
 bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench.py $(BENCH_ARGS)
+	$(BIN)/python scripts/bench_counter.py --repeat 3
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
