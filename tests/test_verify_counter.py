@@ -239,3 +239,18 @@ def test_cli_verify_counter_names_the_first_violation(run_cli, tmp_path):
                               str(tmp_path / "c.json"))
     assert code == 1
     assert stdout.startswith("violation: node 0 (x=false, y=false) plays x'=true")
+
+
+def test_cli_counter_is_the_same_for_any_backend_and_variable_order(run_cli, tmp_path):
+    """Moves are chosen in value order, never by BDD order: the same bytes each way."""
+    from tests.conftest import SPECS
+
+    spec = str(SPECS / "grid_5x5_n2_walled.yaml")
+    texts = set()
+    for more in (["--bdd", "cudd", "--reorder", "never"], ["--bdd", "cudd", "--reorder", "always"],
+                 ["--bdd", "autoref"]):
+        out = tmp_path / "c.json"
+        code, _, err = run_cli("counter", "-q", *more, spec, "-o", str(out))
+        assert code == 0, err
+        texts.add(out.read_text())
+    assert len(texts) == 1
