@@ -331,29 +331,39 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
       gr1split synth specs/grid_5x5_n2.yaml -o strategy.json
       gr1split synth specs/grid_5x5_n2.yaml --format dot | dot -Tpng > strategy.png
     """
-    import time
-
     from gr1split import solve
-    from gr1split.outfile import write_output
     from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
     result = _solve(solve.synthesize, report, spec, spec_format, options)
     for note in result.check.notes:
         report.info(f"note: {note}")
-    if result.automaton is None:
-        click.echo(f"gr1split: {spec}: unrealizable, no strategy written", err=True)
-        sys.exit(1)
-    started = time.perf_counter()
-    text = writers.render(result.automaton, writers.format_for(output, output_format))
-    write_output(output, text)
+    written = _write_automaton(result.automaton, writers.render, output, output_format,
+                               f"{spec}: unrealizable, no strategy written")
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
         f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
         f"strategy {result.strategy_seconds:.3f} s, "
         f"enumerate {result.enumerate_seconds:.3f} s, "
-        f"write {time.perf_counter() - started:.3f} s"
+        f"write {written:.3f} s"
     )
+
+
+def _write_automaton(automaton, render, output: str | None, output_format: str | None,
+                     missing: str) -> float:
+    """Write ``render(automaton, format)`` to ``output`` and return the seconds it took;
+    with no automaton, say ``missing`` and exit 1, writing nothing."""
+    import time
+
+    from gr1split.outfile import write_output
+    from gr1split.output import writers
+
+    if automaton is None:
+        click.echo(f"gr1split: {missing}", err=True)
+        sys.exit(1)
+    started = time.perf_counter()
+    write_output(output, render(automaton, writers.format_for(output, output_format)))
+    return time.perf_counter() - started
 
 
 @main.command()
@@ -375,27 +385,20 @@ def counter(spec, spec_format, quiet, verbose, output, output_format, **options)
       gr1split counter spec.yaml -o counter.json
       gr1split verify --counter spec.yaml counter.json
     """
-    import time
-
     from gr1split import explain
-    from gr1split.outfile import write_output
-    from gr1split.output import counter_automaton, writers
+    from gr1split.output import counter_automaton
 
     report = Reporter(quiet, verbose)
     result = _solve(explain.counter_strategy, report, spec, spec_format, options)
     for note in result.notes:
         report.info(f"note: {note}")
-    if result.automaton is None:
-        click.echo(f"gr1split: {spec}: realizable, no counter-strategy written", err=True)
-        sys.exit(1)
-    started = time.perf_counter()
-    text = counter_automaton.render(result.automaton, writers.format_for(output, output_format))
-    write_output(output, text)
+    written = _write_automaton(result.automaton, counter_automaton.render, output,
+                               output_format, f"{spec}: realizable, no counter-strategy written")
     report.info(
         f"counter-strategy with {len(result.automaton.states)} nodes; "
         f"encode {result.encode_seconds:.3f} s, fixpoint {result.solve_seconds:.3f} s "
         f"({result.rings} rings), enumerate {result.enumerate_seconds:.3f} s, "
-        f"write {time.perf_counter() - started:.3f} s"
+        f"write {written:.3f} s"
     )
 
 

@@ -344,7 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     spec = world_spec(world)
     comment = describe(world, args.density, args.seed)
     if args.unrealizable:
-        comment += "\n--unrealizable: a robot goal cell is walled in"
+        first, rest = comment.split("\n", 1)
+        comment = f"{first} --unrealizable (a robot goal cell walled in)\n{rest}"
     outputs = []
     if args.format in ("yaml", "both"):
         outputs.append((Path(prefix + ".yaml"), to_yaml(spec, comment)))

@@ -16,7 +16,10 @@ from tests.conftest import CONFORMANCE, SPECS, conformance_rows
 from tests.explicit import Arena
 from tests.randspec import specs
 
-WALLED = SPECS / "grid_5x5_n2_walled.yaml"
+WALLED = SPECS / "unrealizable" / "grid_5x5_n2_walled.yaml"
+# goal 1 (robot at (0, 0), walled in, while the agent is at (3, 4)): its line in the file
+GOAL_1 = next(k for k, line in enumerate(WALLED.read_text().splitlines(), 1)
+              if '"rx = 0 & ry = 0 & ax = 3 & ay = 4"' in line)
 
 
 def explained(run_cli, spec, *more):
@@ -39,13 +42,13 @@ def test_walled_gridworld_names_the_link_and_the_walled_guarantee(run_cli):
     assert data["chain"]["holds"] is False
     link = data["chain"]["link"]
     assert (link["from"]["index"], link["to"]["index"]) == (1, 0)
-    assert link["to"]["line"] == 41 and link["to"]["state"] == {"ax": 3, "ay": 4, "rx": 0,
+    assert link["to"]["line"] == GOAL_1 and link["to"]["state"] == {"ax": 3, "ay": 4, "rx": 0,
                                                                 "ry": 0}
     assert data["initial_input"] == {"ax": 4, "ay": 3}
     assert [k["guarantee"]["index"] for k in data["kept_false"]] == [0]
     assert data["deadlock"] is None
-    assert "the link 2 -> 1" in lines[0] and f"{WALLED}:41" in lines[0]
-    assert "keeps guarantee 1" in lines[1] and f"{WALLED}:41" in lines[1]
+    assert "the link 2 -> 1" in lines[0] and f"{WALLED}:{GOAL_1}:" in lines[0]
+    assert "keeps guarantee 1" in lines[1] and f"{WALLED}:{GOAL_1}:" in lines[1]
     # the same account with the games in the pool
     assert explained(run_cli, WALLED, "--jobs", "2") == (data, lines)
     assert explained(run_cli, WALLED, "--method", "monolithic")[0]["kept_false"] == (

@@ -261,7 +261,7 @@ def test_read_only_folder_as_a_user(tmp_path):
 # The arguments that make each writing command write, SPEC and output aside.
 WRITERS = {
     "synth": ["-q", "--jobs", "1", SPEC],
-    "counter": ["-q", str(SPECS / "grid_5x5_n2_walled.yaml")],  # unrealizable
+    "counter": ["-q", str(SPECS / "unrealizable" / "grid_5x5_n2_walled.yaml")],  # unrealizable
 }
 
 

@@ -245,7 +245,7 @@ def test_cli_counter_is_the_same_for_any_backend_and_variable_order(run_cli, tmp
     """Moves are chosen in value order, never by BDD order: the same bytes each way."""
     from tests.conftest import SPECS
 
-    spec = str(SPECS / "grid_5x5_n2_walled.yaml")
+    spec = str(SPECS / "unrealizable" / "grid_5x5_n2_walled.yaml")
     texts = set()
     for more in (["--bdd", "cudd", "--reorder", "never"], ["--bdd", "cudd", "--reorder", "always"],
                  ["--bdd", "autoref"]):

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from gr1split.game.counter import CounterStrategy
 from gr1split.output.automaton import StateCodec
 from gr1split.output.strategy_file import show_value
+from gr1split.output.writers import dot_text
 
 FORMAT_NAME = "gr1split-counterstrategy"
 FORMAT_VERSION = 1
@@ -196,21 +197,14 @@ def to_dot(auto: CounterAutomaton) -> str:
     def show(pairs) -> str:
         return ", ".join(f"{n}={show_value(v)}" for n, v in pairs)
 
-    lines = ["digraph counterstrategy {", '  node [shape=box, fontname="monospace"];',
-             f'  label="initial input {show(zip(env_names, auto.initial_input))}";']
+    nodes = []
     for k, (state, x, (j, i, r)) in enumerate(zip(auto.states, auto.inputs, auto.memory)):
         label = (f"{k}: {show(zip(names, state))}\\ninput {show(zip(env_names, x))}"
                  f"\\nguarantee {j}, assumption {i}, ring {r}")
         stuck = ", color=red" if not auto.next[k] else ""
-        lines.append(f'  n{k} [label="{label}"{stuck}];')
-    for k in auto.initial:
-        lines.append(f'  init{k} [shape=point, label=""];')
-        lines.append(f"  init{k} -> n{k};")
-    for k, successors in enumerate(auto.next):
-        for v in successors:
-            lines.append(f"  n{k} -> n{v};")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+        nodes.append(f'  n{k} [label="{label}"{stuck}];')
+    head = (f'  label="initial input {show(zip(env_names, auto.initial_input))}";',)
+    return dot_text("counterstrategy", nodes, auto.initial, auto.next, head)
 
 
 def render(auto: CounterAutomaton, fmt: str) -> str:

@@ -69,7 +69,9 @@ class Verdict:
     initial: int
 
 
-class _Violation(Exception):
+class Violation(Exception):
+    """The first violation a checker finds: which check failed, and how."""
+
     def __init__(self, failed: str, problem: str):
         super().__init__(problem)
         self.failed = failed
@@ -94,7 +96,7 @@ def verify(spec: Spec, data: dict, init: str = "forall-exists",
         legal = checker.inputs_answered()
         checker.safety()
         checker.liveness(legal)
-    except _Violation as v:
+    except Violation as v:
         return Verdict(False, v.problem, v.failed, len(auto.states), edges, len(auto.initial))
     return Verdict(True, None, None, len(auto.states), edges, len(auto.initial))
 
@@ -137,7 +139,7 @@ class _Checker:
             state = auto.states[u]
             for pred in self.env_init + self.sys_init:
                 if not pred.on_state(state):
-                    raise _Violation("init", f"initial {auto.show(u)} violates {pred}")
+                    raise Violation("init", f"initial {auto.show(u)} violates {pred}")
         allowed = inputs.every  # θe, as a set of inputs
         for pred in self.env_init:
             allowed &= inputs.where(pred.cur, pred.value)
@@ -148,7 +150,7 @@ class _Checker:
             missing = allowed & ~have
             if missing:
                 x = inputs.decode(lowest(missing))
-                raise _Violation(
+                raise Violation(
                     "init",
                     f"the initial input {show_state(auto.env_names, x)} satisfies env_init, "
                     "but no initial node has it",
@@ -160,7 +162,7 @@ class _Checker:
             for y in itertools.product(*self.sys_values):
                 state = x + y
                 if state not in have and all(p.on_state(state) for p in self.sys_init):
-                    raise _Violation(
+                    raise Violation(
                         "init",
                         f"the state {show_state(auto.names, state)} satisfies env_init and "
                         "sys_init, but no initial node has it (--init all)",
@@ -199,7 +201,7 @@ class _Checker:
             for v in vs:
                 k = node_input[v]
                 if k in first:
-                    raise _Violation(
+                    raise Violation(
                         "inputs",
                         f"{auto.show(u)} has two successors for the input {self.show_input(k)}: "
                         f"nodes {first[k]} and {v} (the automaton must be deterministic)",
@@ -209,7 +211,7 @@ class _Checker:
             missing = legal[u] & ~seen
             if missing:
                 k = lowest(missing)
-                raise _Violation(
+                raise Violation(
                     "inputs",
                     f"{auto.show(u)} does not answer the legal input {self.show_input(k)}: "
                     "no successor carries it",
@@ -247,7 +249,7 @@ class _Checker:
         if worst is not None:
             u, pos, pred = worst
             v = auto.succ[u][pos]
-            raise _Violation(
+            raise Violation(
                 "safety",
                 f"the edge from {auto.show(u)} to {auto.show(v)} "
                 f"(input {self.show_input(self.node_input[v])}) "
@@ -322,7 +324,7 @@ class _Checker:
                         continue
                     bad = inner[0][0]
                 cycle = graph.fair_cycle(bad, bit)
-                raise _Violation("liveness", self.describe(bad, cycle, goal))
+                raise Violation("liveness", self.describe(bad, cycle, goal))
 
     def describe(self, part: list[int], cycle: list[int], goal: Predicate) -> str:
         shown = " -> ".join(str(u) for u in cycle[:24])

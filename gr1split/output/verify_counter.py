@@ -42,8 +42,8 @@ from gr1split.lang.spec import Spec
 from gr1split.output.graph import EdgeGraph
 from gr1split.output.predicates import InputSpace, Predicate, lowest, predicates
 from gr1split.output.strategy_file import StrategyFile, load_strategy, show_state
+from gr1split.output.verify import INIT_MODES, Violation
 
-INIT_MODES = ("forall-exists", "all")
 FORMAT = "gr1split-counterstrategy"
 
 
@@ -86,13 +86,6 @@ class CounterVerdict:
     reachable: int
 
 
-class _Violation(Exception):
-    def __init__(self, failed: str, problem: str):
-        super().__init__(problem)
-        self.failed = failed
-        self.problem = problem
-
-
 def verify_counter(spec: Spec, data: dict, init: str = "forall-exists",
                    source: str = "<counter-strategy>") -> CounterVerdict:
     """Check the counter-strategy ``data`` (parsed JSON) against ``spec``; see the module doc."""
@@ -106,7 +99,7 @@ def verify_counter(spec: Spec, data: dict, init: str = "forall-exists",
         checker.inputs_legal()
         checker.answers()
         checker.liveness(reachable)
-    except _Violation as v:
+    except Violation as v:
         return CounterVerdict(False, v.problem, v.failed, len(auto.states), len(reachable))
     return CounterVerdict(True, None, None, len(auto.states), len(reachable))
 
@@ -150,28 +143,28 @@ class _Checker:
         for u in auto.initial:
             for pred in env_init + sys_init:
                 if not pred.on_state(auto.states[u]):
-                    raise _Violation("init", f"initial {auto.show(u)} violates {pred}")
+                    raise Violation("init", f"initial {auto.show(u)} violates {pred}")
         if init == "all":
             if not auto.initial:
-                raise _Violation("init", "there is no initial node (--init all needs one "
+                raise Violation("init", "there is no initial node (--init all needs one "
                                  "state allowed by env_init and sys_init)")
             return
         x0 = auto.initial_input
         shown = show_state(auto.env_names, x0)
         for pred in env_init:
             if not pred.on_state(x0):  # env_init reads the inputs only
-                raise _Violation("init", f"the initial input {shown} violates {pred}")
+                raise Violation("init", f"the initial input {shown} violates {pred}")
         have = set()
         for u in auto.initial:
             state = auto.states[u]
             if state[: self.n_env] != x0:
-                raise _Violation("init", f"initial {auto.show(u)} does not hold the initial "
+                raise Violation("init", f"initial {auto.show(u)} does not hold the initial "
                                  f"input {shown}")
             have.add(state)
         for y in itertools.product(*self.answer_space.domains):
             state = x0 + y
             if state not in have and all(p.on_state(state) for p in sys_init):
-                raise _Violation(
+                raise Violation(
                     "init",
                     f"the initial system value {show_state(auto.sys_names, y)} satisfies "
                     f"sys_init with the initial input {shown}, but no initial node has it",
@@ -185,7 +178,7 @@ class _Checker:
             for u, (state, x) in enumerate(zip(auto.states, auto.inputs)):
                 cur = tuple(state[i] for i in pred.cur)
                 if not pred.value(cur, tuple(x[i] for i in pred.nxt)):
-                    raise _Violation("inputs", f"{auto.show(u)} plays the input "
+                    raise Violation("inputs", f"{auto.show(u)} plays the input "
                                      f"{self.show_input(x)}, which violates {pred}")
 
     # -- 3. answers
@@ -214,22 +207,22 @@ class _Checker:
             for v in vs:
                 succ = auto.states[v]
                 if succ[:n_env] != x:
-                    raise _Violation("answers", f"{auto.show(u)} plays {self.show_input(x)}, "
+                    raise Violation("answers", f"{auto.show(u)} plays {self.show_input(x)}, "
                                      f"but its successor {auto.show(v)} holds another input")
                 k = space.number(succ[n_env:])
                 if not legal >> k & 1:
-                    raise _Violation(
+                    raise Violation(
                         "answers", f"the successor {auto.show(v)} of {auto.show(u)} holds an "
                         "answer that sys_safety (or a domain) forbids after the input "
                         f"{self.show_input(x)}")
                 if k in seen:
-                    raise _Violation("answers", f"{auto.show(u)} has two successors for one "
+                    raise Violation("answers", f"{auto.show(u)} has two successors for one "
                                      f"answer: nodes {seen[k]} and {v}")
                 seen[k] = v
             missing = legal & ~sum(1 << k for k in seen)
             if missing:
                 y = show_state(auto.sys_names, space.decode(lowest(missing)), "'")
-                raise _Violation(
+                raise Violation(
                     "answers", f"{auto.show(u)} plays {self.show_input(x)}, and the legal "
                     f"answer {y} has no successor")
 
@@ -261,7 +254,7 @@ class _Checker:
                 parts = graph.fair_parts(reachable, 1 << i)
                 if parts:
                     cycle = graph.fair_cycle(parts[0][0], 1 << i)
-                    raise _Violation("liveness", f"the assumption {pred} fails all along the "
+                    raise Violation("liveness", f"the assumption {pred} fails all along the "
                                      f"cycle {self.shown(cycle)}: the environment breaks its "
                                      "liveness there")
         count = max(1, len(sys_prog))
@@ -271,7 +264,7 @@ class _Checker:
             part = parts[0][0]
             cycle = graph.fair_cycle(part, 0)
             which = "every guarantee holds" if sys_prog else "the guarantee TRUE holds"
-            raise _Violation("liveness", f"{which} somewhere on the cycle {self.shown(cycle)} "
+            raise Violation("liveness", f"{which} somewhere on the cycle {self.shown(cycle)} "
                              f"(in a strongly connected part of {len(part)} node(s)): the "
                              "system wins the plays that stay there")
 

@@ -46,16 +46,23 @@ def to_json(automaton: Automaton) -> str:
 def to_dot(automaton: Automaton) -> str:
     """The Graphviz DOT text of an automaton."""
     names = automaton.names
-    lines = ["digraph strategy {", '  node [shape=box, fontname="monospace"];']
+    nodes = []
     for i, (state, memory) in enumerate(zip(automaton.states, automaton.memory)):
         values = ", ".join(f"{n}={_value(v)}" for n, v in zip(names, state))
         label = f"{i}: {values}\\nmemory {memory}"
-        lines.append(f'  n{i} [label="{label}"];')
-    for i in automaton.initial:
+        nodes.append(f'  n{i} [label="{label}"];')
+    return dot_text("strategy", nodes, automaton.initial, automaton.next)
+
+
+def dot_text(name: str, nodes: list[str], initial: list[int], successors: list[list[int]],
+             head: tuple[str, ...] = ()) -> str:
+    """A DOT graph of node lines ``n<id>``, an arrow into each initial node, and the edges."""
+    lines = [f"digraph {name} {{", '  node [shape=box, fontname="monospace"];', *head, *nodes]
+    for i in initial:
         lines.append(f'  init{i} [shape=point, label=""];')
         lines.append(f"  init{i} -> n{i};")
-    for i, successors in enumerate(automaton.next):
-        for j in successors:
+    for i, targets in enumerate(successors):
+        for j in targets:
             lines.append(f"  n{i} -> n{j};")
     lines.append("}")
     return "\n".join(lines) + "\n"
