@@ -33,7 +33,7 @@ from gr1split.game.strategy import least_output
 from gr1split.lang.formula import Formula
 from gr1split.lang.spec import Spec
 from gr1split.output.automaton import StateCodec
-from gr1split.output.counter_automaton import CounterAutomaton, enumerate_counter
+from gr1split.output.counter_automaton import CounterAutomaton, enumerate_counter, input_values
 from gr1split.output.strategy_file import show_state
 from gr1split.solve import INIT_MODES, CheckResult, Options, guarded_run
 
@@ -141,7 +141,7 @@ def explain(spec: Spec, result: CheckResult, **options) -> Explanation:
         if strategy is None:  # cannot happen after an unrealizable check
             raise RuntimeError("the environment does not win the initial condition")
         x0 = strategy.initial_input(settings.init)
-        x0_values = _input_values(game, codec, x0)
+        x0_values = input_values(game, codec, x0)
         data["initial_input"] = dict(zip(env_names, x0_values))
         starts = _states(game, codec, strategy.initial_states(settings.init, x0))
         data["initial_states"] = [dict(zip(names, s)) for s in starts]
@@ -152,18 +152,18 @@ def explain(spec: Spec, result: CheckResult, **options) -> Explanation:
         deadlock = _deadlock_run(game, codec, settings.init)
         data["deadlock"] = deadlock
         alone = _kept_alone(game, win)
+        somewhere = [j for j in win.rings.order if alone[j] != game.bdd.false]
         kept = []
         for state in starts:
             holds = _holds(game, codec.assignment(state))
-            # The guarantee kept false from the start; else those the play is forced to
-            # keep false from some point on (the environment picks as the play goes).
-            found = [j for j in win.rings.order if holds(alone[j])] or [
-                j for j in win.rings.order if alone[j] != game.bdd.false]
+            # The guarantee kept false from the start on; else the one (or those) the
+            # environment forces the play to keep false from some point on.
+            from_start = [j for j in win.rings.order if holds(alone[j])]
+            chosen = from_start[:1] or (somewhere if len(somewhere) == 1 else [])
             entry = {"state": dict(zip(names, state)),
-                     "guarantee": _element(spec, "sys_prog", found[0]) if len(found) == 1 or (
-                         holds(alone[found[0]])) else None}
-            if entry["guarantee"] is None:
-                entry["one_of"] = [_element(spec, "sys_prog", j) for j in found]
+                     "guarantee": _element(spec, "sys_prog", chosen[0]) if chosen else None}
+            if not chosen:
+                entry["one_of"] = [_element(spec, "sys_prog", j) for j in somewhere]
             kept.append(entry)
         data["kept_false"] = kept
         if deadlock is None and kept:
@@ -175,12 +175,6 @@ def explain(spec: Spec, result: CheckResult, **options) -> Explanation:
 
 def _holds(game: SymbolicGame, assignment: dict):
     return lambda u: game.bdd.let(assignment, u) == game.bdd.true
-
-
-def _input_values(game: SymbolicGame, codec: StateCodec, cube) -> tuple:
-    picked = game.bdd.pick(cube, care_vars=game.env_bits)
-    return codec.values({**picked, **dict.fromkeys(game.sys_bits, False)}, False)[
-        : len(game.spec.env_vars)]
 
 
 def _states(game: SymbolicGame, codec: StateCodec, u) -> list[tuple]:

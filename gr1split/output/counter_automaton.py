@@ -56,9 +56,7 @@ def enumerate_counter(strategy: CounterStrategy, init: str) -> CounterAutomaton:
     auto = CounterAutomaton({n: v.domain for n, v in spec.env_vars.items()},
                             {n: v.domain for n, v in spec.sys_vars.items()})
     x0 = strategy.initial_input(init)
-    auto.initial_input = codec.values(
-        {**bdd.pick(x0, care_vars=game.env_bits), **dict.fromkeys(game.sys_bits, False)},
-        False)[:n_env]
+    auto.initial_input = input_values(game, codec, x0)
     index: dict[tuple, int] = {}
     known: dict[tuple, tuple[dict, int]] = {}  # state -> (its bits, its rank)
 
@@ -137,6 +135,13 @@ class _Cofactors:
         if hit is None:
             hit = self.cache[key] = self.bdd.let(current, self.u)
         return hit
+
+
+def input_values(game, codec: StateCodec, cube) -> tuple:
+    """The input values of a cube over the current input bits."""
+    picked = game.bdd.pick(cube, care_vars=game.env_bits)
+    return codec.values({**picked, **dict.fromkeys(game.sys_bits, False)}, False)[
+        : len(game.spec.env_vars)]
 
 
 def _cube_values(codec: StateCodec, cube) -> tuple[tuple, dict]:
