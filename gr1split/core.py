@@ -48,7 +48,7 @@ from gr1split.game.subgame import without_guarantees
 from gr1split.lang.spec import Element, Spec
 from gr1split.run.pool import solve_decomposed
 from gr1split.run.tasks import TaskPool
-from gr1split.solve import Options, guarded_run, choose_method
+from gr1split.solve import Options, choose_method, guarded_run
 
 # Batches pay for a pool only when one check takes at least this long (a
 # batch's round trip through the pool costs a few milliseconds; starting the
