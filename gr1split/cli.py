@@ -228,10 +228,7 @@ def _solve(solver, report: Reporter, spec, spec_format: str | None, options: dic
     for warning in parsed.warnings:
         report.info(str(warning))
     with report.progress() as progress:
-        result = solver(parsed, progress=progress, **options)
-    for warning in getattr(result, "check", result).warnings:
-        report.info(str(warning))
-    return result
+        return solver(parsed, progress=progress, **options)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -271,6 +268,8 @@ def check(spec, spec_format, quiet, verbose, as_json, explain, **options):
     report = Reporter(quiet, verbose)
     parsed = loader.load_spec(spec, spec_format)
     result = _solve(solve.check, report, parsed, spec_format, options)
+    for warning in result.warnings:
+        report.info(str(warning))
     for note in result.notes:
         report.info(f"note: {note}")
     for goal in result.decomposition.goals:
@@ -349,6 +348,8 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
 
     report = Reporter(quiet, verbose)
     result = _solve(solve.synthesize, report, spec, spec_format, options)
+    for warning in result.check.warnings:
+        report.info(str(warning))
     for note in result.check.notes:
         report.info(f"note: {note}")
     written = _write_automaton(result.automaton, writers.render, output, output_format,
