@@ -94,7 +94,7 @@ def spec_options(command):
     """SPEC and --spec-format, shared by every command that reads a spec."""
     command = click.option(
         "--spec-format",
-        type=click.Choice(["yaml", "slugs"]),
+        type=click.Choice(["yaml", "slugs", "gr1c", "slugsin"]),
         default=None,
         help="Format of SPEC (default: from the extension; needed for '-').",
     )(command)
@@ -353,3 +353,44 @@ def verify(spec, spec_format, strategy, init, quiet):
         sys.exit(0)
     click.echo(f"violation: {verdict.problem}")
     sys.exit(1)
+
+
+@main.command()
+@spec_options
+@click.option(
+    "--to",
+    "target",
+    type=click.Choice(["yaml", "slugs", "gr1c"]),
+    default=None,
+    help="Target format (default: from the extension of -o).",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, allow_dash=True),
+    default=None,
+    help="Where to write the converted spec (default: standard output).",
+)
+@click.option("-q", "--quiet", is_flag=True, help="No warnings on stderr.")
+@guarded
+def convert(spec, spec_format, target, output, quiet):
+    """Write SPEC, the same game, in another format.
+
+    What the target cannot say is expanded exactly (per value); an expansion
+    too large, or a formula gr1c cannot say at all, is an error (exit 2)
+    naming it.
+
+    \b
+    Example:
+      gr1split convert examples/trivial.spc --to yaml -o trivial.yaml
+      gr1split convert specs/grid_5x5_n2.yaml --to gr1c | gr1c -r
+    """
+    from gr1split.lang import loader, write_spec
+    from gr1split.outfile import write_output
+
+    report = Reporter(quiet, False)
+    target = target or write_spec.target_for(output)
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    write_output(output, write_spec.write_spec(parsed, target))

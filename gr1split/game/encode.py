@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from functools import reduce
 
 from gr1split.game.bdd import Manager, make_manager
-from gr1split.lang.formula import Binary, Const, Name, Node, Num, Unary
+from gr1split.lang.formula import Binary, Bit, Const, Name, Node, Num, Unary
 from gr1split.lang.spec import Spec, Variable
 
 
@@ -133,6 +133,8 @@ class SymbolicGame:
             return bdd.true if tree.value else bdd.false
         if isinstance(tree, Name):
             return self.bit(tree.name, tree.primed)
+        if isinstance(tree, Bit):
+            return self.bit(self.bits[tree.name][tree.index], tree.primed)
         if isinstance(tree, Unary):
             return ~self.formula(tree.arg)
         if tree.op in ("=", "!=", "<", "<=", ">", ">="):

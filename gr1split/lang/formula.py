@@ -100,6 +100,22 @@ class Name:
 
 
 @dataclass(frozen=True)
+class Bit:
+    """Bit ``index`` (0: least significant) of the stored offset ``name - lo``.
+
+    An integer variable in ``lo..hi`` is stored in ``(hi - lo).bit_length()``
+    bits; slugs' low-level format names them ``x@0.lo.hi``, ``x@1``, ... and
+    its formulas read them one by one (:mod:`gr1split.lang.read_slugsin`).
+    """
+
+    name: str
+    primed: bool
+    index: int
+    lo: int
+    where: Location
+
+
+@dataclass(frozen=True)
 class Unary:
     op: str  # "!" or "-"
     arg: Node
@@ -114,7 +130,7 @@ class Binary:
     where: Location
 
 
-Node = Const | Num | Name | Unary | Binary
+Node = Const | Num | Name | Bit | Unary | Binary
 
 
 @dataclass(frozen=True)
@@ -405,8 +421,8 @@ def parse(text: str, where: Location,
 
 
 def names(tree: Node):
-    """Yield every :class:`Name` in a tree, left to right."""
-    if isinstance(tree, Name):
+    """Yield every :class:`Name` and :class:`Bit` in a tree, left to right."""
+    if isinstance(tree, (Name, Bit)):
         yield tree
     elif isinstance(tree, Unary):
         yield from names(tree.arg)
@@ -425,6 +441,8 @@ def evaluate(tree: Node, current: dict, nxt: dict | None = None) -> bool | int:
         return tree.value
     if isinstance(tree, Name):
         return (nxt if tree.primed else current)[tree.name]
+    if isinstance(tree, Bit):
+        return bool(((nxt if tree.primed else current)[tree.name] - tree.lo) >> tree.index & 1)
     if isinstance(tree, Unary):
         value = evaluate(tree.arg, current, nxt)
         return (not value) if tree.op == "!" else -value

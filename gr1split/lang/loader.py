@@ -1,4 +1,4 @@
-"""Load a spec from a file, standard input or a string, in either format."""
+"""Load a spec from a file, standard input or a string, in any of the four formats."""
 
 from __future__ import annotations
 
@@ -9,8 +9,15 @@ from pathlib import Path
 from gr1split.errors import Location, SpecError
 from gr1split.lang.spec import Spec
 
-FORMATS = ("yaml", "slugs")
-_EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".structuredslugs": "slugs"}
+FORMATS = ("yaml", "slugs", "gr1c", "slugsin")
+_EXTENSIONS = {
+    ".yaml": "yaml",
+    ".yml": "yaml",
+    ".structuredslugs": "slugs",
+    ".spc": "gr1c",
+    ".slugsin": "slugsin",
+}
+_FORMAT_CHOICE = "--spec-format " + "|".join(FORMATS)
 
 
 def format_of(path: str) -> str:
@@ -18,8 +25,8 @@ def format_of(path: str) -> str:
     fmt = _EXTENSIONS.get(Path(path).suffix.lower())
     if fmt is None:
         raise SpecError(
-            f"cannot tell the spec format from the name {path!r}: use .yaml, .yml or "
-            ".structuredslugs, or --spec-format yaml|slugs",
+            f"cannot tell the spec format from the name {path!r}: use "
+            f"{', '.join(_EXTENSIONS)}, or {_FORMAT_CHOICE}",
             Location(path, 1, 1),
         )
     return fmt
@@ -59,11 +66,15 @@ def _place(before: bytes, source: str) -> Location:
 
 
 def parse_spec(text: str, spec_format: str, source: str = "<string>") -> Spec:
-    """Parse spec text in the given format (``"yaml"`` or ``"slugs"``)."""
+    """Parse spec text in the given format (one of :data:`FORMATS`)."""
     if spec_format == "yaml":
         from gr1split.lang.read_yaml import read_yaml as read
     elif spec_format == "slugs":
         from gr1split.lang.read_slugs import read_slugs as read
+    elif spec_format == "gr1c":
+        from gr1split.lang.read_gr1c import read_gr1c as read
+    elif spec_format == "slugsin":
+        from gr1split.lang.read_slugsin import read_slugsin as read
     else:
         raise ValueError(f"unknown spec format {spec_format!r}; expected one of {FORMATS}")
     spec = read(text, source)
@@ -77,7 +88,7 @@ def load_spec(path: str | Path, spec_format: str | None = None) -> Spec:
     if path == "-":
         if spec_format is None:
             raise SpecError(
-                "reading a spec from standard input needs --spec-format yaml|slugs",
+                f"reading a spec from standard input needs {_FORMAT_CHOICE}",
                 Location("<stdin>", 1, 1),
             )
         return parse_spec(decode(sys.stdin.buffer.read(), "<stdin>"), spec_format, "<stdin>")

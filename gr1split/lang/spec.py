@@ -18,6 +18,7 @@ from gr1split.lang.formula import (
     COMPARISONS,
     TEMPORAL_WORDS,
     Binary,
+    Bit,
     Const,
     Formula,
     Name,
@@ -183,6 +184,8 @@ class _Checker:
             return "int", (node.value, node.value)
         if isinstance(node, Name):
             return self.visit_name(node)
+        if isinstance(node, Bit):
+            return self.visit_bit(node)
         if isinstance(node, Unary):
             kind, span = self.visit(node.arg)
             if node.op == "!":
@@ -222,6 +225,23 @@ class _Checker:
         return "bool", None
 
     def visit_name(self, node: Name) -> tuple[str, tuple[int, int] | None]:
+        variable = self.in_scope(node)
+        if variable.is_bool:
+            return "bool", None
+        return "int", (variable.lo, variable.hi)
+
+    def visit_bit(self, node: Bit) -> tuple[str, None]:
+        """A bit of an integer variable's stored offset: a condition."""
+        variable = self.in_scope(node)
+        width = (variable.hi - variable.lo).bit_length() if not variable.is_bool else 0
+        if variable.is_bool or node.lo != variable.lo or not 0 <= node.index < width:
+            raise self.fail(
+                f"{node.name!r} has no bit {node.index} with offset {node.lo}", node.where
+            )
+        return "bool", None
+
+    def in_scope(self, node: Name | Bit) -> Variable:
+        """The variable a name reads, checked against the section's scope."""
         variable = self.variables.get(node.name)
         if variable is None:
             hint = ""
@@ -238,14 +258,12 @@ class _Checker:
             if node.primed and not primed:
                 why = f"{self.section} may not prime variables"
             elif node.primed:
-                    why = f"{self.section} may not prime {owner} variables"
+                why = f"{self.section} may not prime {owner} variables"
             else:
                 why = f"{self.section} may not read {owner} variables"
             article = _ARTICLES[variable.owner]
             raise self.fail(f"{why}: {written!r} is {article} {owner} variable", node.where)
-        if variable.is_bool:
-            return "bool", None
-        return "int", (variable.lo, variable.hi)
+        return variable
 
     def expect(self, kind: str, wanted: str, node: Node, message: str) -> None:
         if kind != wanted:
