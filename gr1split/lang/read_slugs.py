@@ -28,7 +28,7 @@ from gr1split.lang.formula import (
 )
 from gr1split.lang.spec import Spec, Variable, build_spec, make_variable
 
-_SECTIONS = {
+SECTION_HEADERS = {
     "[INPUT]": "env",
     "[OUTPUT]": "sys",
     "[ENV_INIT]": "env_init",
@@ -48,7 +48,7 @@ _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 def read_slugs(text: str, source: str) -> Spec:
     """Parse structured slugs text; ``source`` names the file in messages."""
-    lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in _SECTIONS.values()}
+    lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in SECTION_HEADERS.values()}
     current = None
     for number, raw in enumerate(_LINE_BREAK.split(text), start=1):
         content = raw.split("#", 1)[0]
@@ -58,13 +58,13 @@ def read_slugs(text: str, source: str) -> Spec:
         where = Location(source, number, len(content) - len(content.lstrip()) + 1)
         if _HEADER.match(stripped):
             header = stripped.upper()
-            if header not in _SECTIONS:
+            if header not in SECTION_HEADERS:
                 raise SpecError(
-                    f"unknown section {stripped}; the sections are {', '.join(_SECTIONS)}",
+                    f"unknown section {stripped}; the sections are {', '.join(SECTION_HEADERS)}",
                     where,
                     raw,
                 )
-            current = _SECTIONS[header]
+            current = SECTION_HEADERS[header]
             continue
         if current is None:
             raise SpecError(

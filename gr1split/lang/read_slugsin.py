@@ -27,19 +27,9 @@ from dataclasses import dataclass, field, replace
 
 from gr1split.errors import Location, SpecError
 from gr1split.lang.formula import Binary, Bit, Const, Formula, Name, Node, Unary, check_depth
-from gr1split.lang.spec import Spec, Variable, build_spec, make_variable
+from gr1split.lang.read_slugs import SECTION_HEADERS
+from gr1split.lang.spec import SECTIONS, Spec, Variable, build_spec, make_variable
 
-_SECTIONS = {
-    "[INPUT]": "env",
-    "[OUTPUT]": "sys",
-    "[ENV_INIT]": "env_init",
-    "[SYS_INIT]": "sys_init",
-    "[ENV_TRANS]": "env_safety",
-    "[SYS_TRANS]": "sys_safety",
-    "[ENV_LIVENESS]": "env_prog",
-    "[SYS_LIVENESS]": "sys_prog",
-}
-FORMULA_SECTIONS = ("env_init", "sys_init", "env_safety", "sys_safety", "env_prog", "sys_prog")
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 _FIRST_BIT = re.compile(r"^(.+)@0\.(-?[0-9]+)\.(-?[0-9]+)$")
 _OTHER_BIT = re.compile(r"^(.+)@([1-9][0-9]*)$")
@@ -51,7 +41,7 @@ MAX_TREE_NODES = 1_000_000
 
 def read_slugsin(text: str, source: str) -> Spec:
     """Parse slugsin text; ``source`` names the file in messages."""
-    lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in _SECTIONS.values()}
+    lines: dict[str, list[tuple[str, Location]]] = {k: [] for k in SECTION_HEADERS.values()}
     current = None
     for number, raw in enumerate(_LINE_BREAK.split(text), start=1):
         stripped = raw.strip()
@@ -59,13 +49,13 @@ def read_slugsin(text: str, source: str) -> Spec:
             continue
         where = Location(source, number, len(raw) - len(raw.lstrip()) + 1)
         if stripped.startswith("["):
-            if stripped not in _SECTIONS:
+            if stripped not in SECTION_HEADERS:
                 raise SpecError(
-                    f"unknown section {stripped}; the sections are {', '.join(_SECTIONS)}",
+                    f"unknown section {stripped}; the sections are {', '.join(SECTION_HEADERS)}",
                     where,
                     raw,
                 )
-            current = _SECTIONS[stripped]
+            current = SECTION_HEADERS[stripped]
         elif current is None:
             raise SpecError(
                 "text before the first section header: start with a header such as [INPUT]",
@@ -82,7 +72,7 @@ def read_slugsin(text: str, source: str) -> Spec:
     variables, atoms = _declarations(lines)
     sections = {
         name: [_formula(line, where, atoms) for line, where in lines[name]]
-        for name in FORMULA_SECTIONS
+        for name in SECTIONS
     }
     return build_spec(source, variables, sections, [])
 

@@ -39,6 +39,7 @@ from gr1split.lang.formula import (
     names,
 )
 from gr1split.lang.formula import evaluate as evaluate_tree
+from gr1split.lang.read_slugs import SECTION_HEADERS
 from gr1split.lang.spec import SECTIONS, Spec, Variable
 
 TARGETS = ("yaml", "slugs", "gr1c")
@@ -46,14 +47,6 @@ EXTENSIONS = {"yaml": ".yaml", "slugs": ".structuredslugs", "gr1c": ".spc"}
 # The most terms (values or assignments) one expanded atom may produce.
 MAX_TERMS = 4096
 
-_SLUGS_SECTIONS = {
-    "env_init": "[ENV_INIT]",
-    "sys_init": "[SYS_INIT]",
-    "env_safety": "[ENV_TRANS]",
-    "sys_safety": "[SYS_TRANS]",
-    "env_prog": "[ENV_LIVENESS]",
-    "sys_prog": "[SYS_LIVENESS]",
-}
 _GR1C_SECTIONS = {
     "env_init": ("ENVINIT", ""),
     "env_safety": ("ENVTRANS", "[]"),
@@ -118,7 +111,9 @@ def _slugs(spec: Spec) -> str:
             out.append(f"{v.name}\n" if v.is_bool else f"{v.name}:{v.lo}...{v.hi}\n")
         out.append("\n")
     printer = _Printer(spec, "gr1split")
-    for section, header in _SLUGS_SECTIONS.items():
+    for header, section in SECTION_HEADERS.items():
+        if section in ("env", "sys"):
+            continue
         out.append(f"{header}\n")
         for formula in spec.section(section):
             out.append(printer.text(formula) + "\n")
