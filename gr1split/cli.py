@@ -280,16 +280,18 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
 @click.option(
     "--format",
     "output_format",
-    type=click.Choice(["json", "dot"]),
+    type=click.Choice(["json", "dot", "gr1c-json", "slugs-json"]),
     default=None,
-    help="Output format (default: from the extension of -o, else json).",
+    help="Output format (default: from the extension of -o, else json); gr1c-json and "
+    "slugs-json are the automata gr1c -t json and slugs --jsonOutput write.",
 )
 @guarded
 def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
-    Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
-    SPEC is unrealizable, exits 1 and writes nothing.
+    Writes JSON (schema gr1split-strategy, version 1), Graphviz DOT, or the
+    JSON automaton of gr1c or slugs. When SPEC is unrealizable, exits 1 and
+    writes nothing.
 
     \b
     Example:

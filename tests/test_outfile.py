@@ -261,6 +261,7 @@ def test_read_only_folder_as_a_user(tmp_path):
 # The arguments that make each writing command write, SPEC and output aside.
 WRITERS = {
     "synth": ["-q", "--jobs", "1", SPEC],
+    "convert": ["-q", SPEC, "--to", "gr1c"],
 }
 
 
@@ -278,7 +279,8 @@ def output_commands():
 
 
 def test_the_sweep_finds_the_commands():
-    assert ("synth", ["json", "dot"]) in output_commands()
+    assert ("synth", ["json", "dot", "gr1c-json", "slugs-json"]) in output_commands()
+    assert ("convert", [None]) in output_commands()
 
 
 @pytest.mark.parametrize(("name", "formats"), output_commands())

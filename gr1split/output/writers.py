@@ -1,5 +1,8 @@
 """Writing strategy automata: JSON (schema ``gr1split-strategy`` version 1) and DOT.
 
+The peers' JSON automata (``gr1c-json``, ``slugs-json``) are in
+:mod:`gr1split.output.peer_formats`.
+
 JSON: ``{"format": "gr1split-strategy", "version": 1, "env_vars": {...},
 "sys_vars": {...}, "initial": [ids], "nodes": [{"id", "state", "memory",
 "next"}, ...]}`` with a domain ``"bool"`` or ``[lo, hi]``, node ids 0..N-1 in
@@ -19,7 +22,7 @@ from gr1split.output.automaton import Automaton
 
 FORMAT_NAME = "gr1split-strategy"
 FORMAT_VERSION = 1
-OUTPUT_FORMATS = ("json", "dot")
+OUTPUT_FORMATS = ("json", "dot", "gr1c-json", "slugs-json")
 
 
 def to_json(automaton: Automaton) -> str:
@@ -72,6 +75,12 @@ def render(automaton: Automaton, fmt: str) -> str:
         return to_json(automaton)
     if fmt == "dot":
         return to_dot(automaton)
+    if fmt in ("gr1c-json", "slugs-json"):
+        from gr1split.output import peer_formats
+
+        if fmt == "gr1c-json":
+            return peer_formats.to_gr1c_json(automaton)
+        return peer_formats.to_slugs_json(automaton)
     raise ValueError(f"unknown output format {fmt!r}; expected one of {OUTPUT_FORMATS}")
 
 
