@@ -93,8 +93,10 @@ class _Parser:
     # -- scanning -----------------------------------------------------------
 
     def _scan(self, text: str):
+        """gr1c's tokens; the end is placed just after the last one, where a ';' is missing."""
         line, start, at_line_start = 1, 0, True
         i = 0
+        end = Location(self.source, 1, 1)
         while i < len(text):
             match = _TOKEN.match(text, i)
             where = Location(self.source, line, i - start + 1)
@@ -129,8 +131,9 @@ class _Parser:
                     self.line_of(where),
                 )
             at_line_start = False
+            end = where.shifted(len(spelled))
             yield _Token(kind, spelled, where)
-        yield _Token("end", "", Location(self.source, line, i - start + 1))
+        yield _Token("end", "", end)
 
     def line_of(self, where: Location) -> str:
         return self.lines[where.line - 1] if where.line <= len(self.lines) else ""
