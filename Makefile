@@ -9,7 +9,18 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
 BENCH_STAMP := $(VENV)/.bench-installed
+TULIP_STAMP := $(VENV)/.tulip-installed
+TEST_EXTRAS := .[test,tulip]
 BENCH_CONSTRAINTS := scripts/bench-constraints.txt
+# pip install with setuptools<81 held for the builds (omega's and TuLiP's
+# sdists need it): pip >= 25.3 takes it as a build constraint
+# (PIP_CONSTRAINT no longer reaches build environments there), older pip as
+# a plain constraint.
+CONSTRAINED_PIP = if $(BIN)/pip install --help | grep -q -- '--build-constraint'; then \
+		PIP_BUILD_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet $(1); \
+	else \
+		PIP_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet $(1); \
+	fi
 BENCH_ARGS ?= --mode quick
 
 .PHONY: install demo test bench clean
@@ -25,19 +36,17 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/gr1split check -v specs/grid_14x14_n6.yaml
 
-test: $(STAMP)
+test: $(TULIP_STAMP)
 	$(BIN)/python -m pytest
 
+$(TULIP_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
+	$(call CONSTRAINED_PIP,-e '$(TEST_EXTRAS)')
+	$(BIN)/python -W ignore -c "import tulip.synth"
+	touch $@
+
 # `make bench` (quick mode) or `make bench BENCH_ARGS='--mode full'`.
-# omega builds only with setuptools<81: pip >= 25.3 takes that as a build
-# constraint (PIP_CONSTRAINT no longer reaches build environments there),
-# older pip as a plain constraint.
 $(BENCH_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
-	if $(BIN)/pip install --help | grep -q -- '--build-constraint'; then \
-		PIP_BUILD_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet -e '.[bench]'; \
-	else \
-		PIP_CONSTRAINT=$(BENCH_CONSTRAINTS) $(BIN)/pip install --quiet -e '.[bench]'; \
-	fi
+	$(call CONSTRAINED_PIP,-e '.[bench]')
 	$(BIN)/python -c "import omega.games.gr1, dd.cudd, matplotlib, psutil"
 	touch $@
 
