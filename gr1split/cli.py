@@ -384,7 +384,7 @@ def convert(spec, spec_format, target, output, quiet):
 
     \b
     Example:
-      gr1split convert examples/trivial.spc --to yaml -o trivial.yaml
+      gr1split convert spec.spc --to yaml -o spec.yaml
       gr1split convert specs/grid_5x5_n2.yaml --to gr1c | gr1c -r
     """
     from gr1split.lang import loader, write_spec
