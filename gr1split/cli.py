@@ -94,7 +94,7 @@ def spec_options(command):
     """SPEC and --spec-format, shared by every command that reads a spec."""
     command = click.option(
         "--spec-format",
-        type=click.Choice(["yaml", "slugs"]),
+        type=click.Choice(["yaml", "slugs", "gr1c", "slugsin"]),
         default=None,
         help="Format of SPEC (default: from the extension; needed for '-').",
     )(command)
@@ -306,8 +306,8 @@ def check(spec, spec_format, quiet, verbose, as_json, explain, **options):
     sys.exit(0 if result.realizable else 1)
 
 
-def output_options(what: str):
-    """-o and --format, for a command that writes ``what``."""
+def output_options(what: str, formats=("json", "dot"), more_help: str = ""):
+    """-o and --format (one of ``formats``), for a command that writes ``what``."""
     return lambda command: _apply([
         click.option(
             "-o",
@@ -319,9 +319,10 @@ def output_options(what: str):
         click.option(
             "--format",
             "output_format",
-            type=click.Choice(["json", "dot"]),
+            type=click.Choice(formats),
             default=None,
-            help="Output format (default: from the extension of -o, else json).",
+            help="Output format (default: from the extension of -o, else json)"
+            + (f"; {more_help}" if more_help else "."),
         ),
     ], command)
 
@@ -330,13 +331,16 @@ def output_options(what: str):
 @spec_options
 @solver_options
 @vacuity_option
-@output_options("strategy")
+@output_options("strategy", ("json", "dot", "gr1c-json", "slugs-json"),
+                "gr1c-json and slugs-json are the automata gr1c -t json and "
+                "slugs --jsonOutput write.")
 @guarded
 def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
-    Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
-    SPEC is unrealizable, exits 1 and writes nothing.
+    Writes JSON (schema gr1split-strategy, version 1), Graphviz DOT, or the
+    JSON automaton of gr1c or slugs. When SPEC is unrealizable, exits 1 and
+    writes nothing.
 
     \b
     Example:
@@ -506,3 +510,44 @@ def core(spec, spec_format, quiet, verbose, as_json, **options):
         formula = parsed.section(section)[index]
         click.echo(f"{formula.where.source}:{formula.where.line}: {section}[{index}]: "
                    f"{formula.text}")
+
+
+@main.command()
+@spec_options
+@click.option(
+    "--to",
+    "target",
+    type=click.Choice(["yaml", "slugs", "gr1c"]),
+    default=None,
+    help="Target format (default: from the extension of -o).",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, allow_dash=True),
+    default=None,
+    help="Where to write the converted spec (default: standard output).",
+)
+@click.option("-q", "--quiet", is_flag=True, help="No warnings on stderr.")
+@guarded
+def convert(spec, spec_format, target, output, quiet):
+    """Write SPEC, the same game, in another format.
+
+    What the target cannot say is expanded exactly (per value); an expansion
+    too large, or a formula gr1c cannot say at all, is an error (exit 2)
+    naming it.
+
+    \b
+    Example:
+      gr1split convert spec.spc --to yaml -o spec.yaml
+      gr1split convert specs/grid_5x5_n2.yaml --to gr1c | gr1c -r
+    """
+    from gr1split.lang import loader, write_spec
+    from gr1split.outfile import write_output
+
+    report = Reporter(quiet, False)
+    target = target or write_spec.target_for(output)
+    parsed = loader.load_spec(spec, spec_format)
+    for warning in parsed.warnings:
+        report.info(str(warning))
+    write_output(output, write_spec.write_spec(parsed, target))

@@ -262,6 +262,7 @@ def test_read_only_folder_as_a_user(tmp_path):
 WRITERS = {
     "synth": ["-q", "--jobs", "1", SPEC],
     "counter": ["-q", str(SPECS / "unrealizable" / "grid_5x5_n2_walled.yaml")],  # unrealizable
+    "convert": ["-q", SPEC, "--to", "gr1c"],
 }
 
 
@@ -279,7 +280,8 @@ def output_commands():
 
 
 def test_the_sweep_finds_the_commands():
-    assert ("synth", ["json", "dot"]) in output_commands()
+    assert ("synth", ["json", "dot", "gr1c-json", "slugs-json"]) in output_commands()
+    assert ("convert", [None]) in output_commands()
 
 
 @pytest.mark.parametrize(("name", "formats"), output_commands())
