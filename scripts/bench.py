@@ -1,11 +1,16 @@
-"""Benchmark the paper's two gridworld series: gr1split (3 ways) against omega.
+"""Benchmark the paper's two gridworld series: gr1split (several ways) against omega.
 
-For every instance, in one run and back to back, four solvers each decide
+For every instance, in one run and back to back, these solvers each decide
 realizability in a fresh process:
 
 - ``mono``: ``gr1split check --method monolithic`` (the GR(1) fixpoint);
 - ``dec1``: ``gr1split check --method decompose --jobs 1``;
-- ``dec2``: ``gr1split check --method decompose --jobs 2``;
+- ``dec2``: ``gr1split check --method decompose --jobs 2`` (what a plain
+  ``gr1split check`` runs here, with the default ``--reorder auto``);
+- ``never`` and ``always``: ``dec2`` with ``--reorder never`` / ``always``,
+  to measure the ``auto`` reordering policy against both fixed ones;
+- ``synth``: ``gr1split synth -o FILE`` with ``dec2``'s options (the
+  strategy written as JSON), to measure synth against check;
 - ``omega``: ``scripts/omega_game.py``, the same game translated for omega's
   GR(1) solver (``omega.games.gr1.solve_streett_game``, the solver TuLiP
   users run), with Mealy turns, ``\\A \\E`` initial semantics and the
@@ -14,7 +19,11 @@ realizability in a fresh process:
 The series are those of the paper (section VII): **Fig. 4** varies the grid
 size t (wall density 0.1, 6 goals); **Fig. 5** fixes a 14x14 grid with wall
 density 0.3 and varies the number n of goals. Instances come from
-``scripts/gridworld.py`` with seeds 1..S.
+``scripts/gridworld.py`` with seeds 1..S, each written in both styles
+(``--styles``): ``arith`` (arithmetic moves) and ``cells`` (one rule per
+free cell, as gr1c specs and region-based front ends write motion). Both
+styles are the same game, so every verdict must agree across styles too.
+omega runs on the ``arith`` files only (``--omega-styles``).
 
 Per run the parent records the wall time (from start to reaping the
 process) and the peak resident size of the whole process tree: the largest
@@ -24,8 +33,8 @@ reports (which catches peaks shorter than a sample). RSS sums count pages
 shared by forked workers once per process, so the tree figure is an upper
 estimate of what the tree really holds.
 
-Every run also records the verdict. All four solvers must agree on every
-instance (and every repeat): on a disagreement, or a solver that fails
+Every run also records the verdict. All solvers must agree on every
+instance (every repeat, both styles): on a disagreement, or a solver that fails
 (exit status other than 0/1, unreadable output), the benchmark writes what
 it has, keeps the spec as ``DISAGREEMENT-*.yaml`` / ``FAILED-*.yaml`` in
 the output folder, prints a loud message and exits with status 3. A
@@ -36,21 +45,24 @@ the children it reaped, from ``wait4``): a parallel run whose wall time is
 not below its CPU time got no parallelism (on a busy machine, say).
 
 Outputs (default folder ``scripts/results/``): ``bench-MODE.md`` (tables of
-medians and ratios, the targets of the issue evaluated, the machine and its
-load average), ``bench-MODE.json`` (every run; ``bench-MODE.partial.json``
+medians and ratios per series and style: the solvers, then the reordering
+policies with auto / best fixed, synth / check and the encoding's share of
+a check; the targets of the issues evaluated, the machine and its load
+average), ``bench-MODE.json`` (every run; ``bench-MODE.partial.json``
 while the benchmark runs), ``fig4-MODE.png`` and ``fig5-MODE.png`` (median
-time against t and n, log scale, min-max bars, one line per solver, as the
-paper's Fig. 4 and Fig. 5). The table is printed too. ``--from-json`` redoes
+time against t and n, log scale, min-max bars, one line per solver, one
+panel per style, as the paper's Fig. 4 and Fig. 5). The table is printed too. ``--from-json`` redoes
 the tables and plots of an earlier run without running anything.
 
 Usage::
 
     make bench                                   # quick mode, installs the extra
-    .venv/bin/python scripts/bench.py --mode quick   # < 2 min on 2 cores
-    .venv/bin/python scripts/bench.py --mode full    # about 25 minutes
+    .venv/bin/python scripts/bench.py --mode quick   # about 3 min on 2 cores
+    .venv/bin/python scripts/bench.py --mode full    # about 2 hours
     make bench BENCH_ARGS='--mode full'
     .venv/bin/python scripts/bench.py --fig4 8,14 --fig5 6 --seeds 2 --repeat 3
     .venv/bin/python scripts/bench.py --solvers dec1,dec2 --fig4 30 --fig5 12
+    .venv/bin/python scripts/bench.py --solvers dec2,never,always --styles cells
     .venv/bin/python scripts/bench.py --from-json scripts/results/bench-full.json
 
 Needs the ``bench`` extra (omega, matplotlib, psutil): omega's release
@@ -83,28 +95,38 @@ sys.path.insert(0, str(SCRIPTS))
 GR1SPLIT = str(Path(sys.executable).parent / "gr1split")
 OMEGA_DRIVER = str(SCRIPTS / "omega_game.py")
 
-SOLVERS = ("mono", "dec1", "dec2", "omega")
+SOLVERS = ("mono", "dec1", "dec2", "never", "always", "synth", "omega")
 LABELS = {
     "mono": "monolithic",
     "dec1": "decomposed, 1 job",
     "dec2": "decomposed, 2 jobs",
+    "never": "dec2, --reorder never",
+    "always": "dec2, --reorder always",
+    "synth": "synth (dec2)",
     "omega": "omega",
 }
-EXPECTED_METHOD = {"mono": "monolithic", "dec1": "decompose", "dec2": "decompose"}
+EXPECTED_METHOD = {
+    "mono": "monolithic",
+    "dec1": "decompose",
+    "dec2": "decompose",
+    "never": "decompose",
+    "always": "decompose",
+}
+STYLES = ("arith", "cells")
 
 MODES = {
     # Fig. 4: (sizes, density, goals); Fig. 5: (goal counts, size, density)
     "quick": dict(
         fig4=[8, 10, 14],
         fig5=[2, 4, 6],
-        seeds=2,
+        seeds=1,
         repeat=1,
         omega_timeout=60.0,
         timeout=120.0,
     ),
     "full": dict(
-        fig4=[8, 10, 14, 18, 22, 26, 30],
-        fig5=[2, 4, 6, 8, 10, 12],
+        fig4=[8, 10, 14, 18, 20, 22, 24, 26, 30],
+        fig5=[2, 4, 6, 8, 10, 12, 14],
         seeds=3,
         repeat=2,
         omega_timeout=300.0,
@@ -266,9 +288,15 @@ def run_measured(command: list[str], timeout: float) -> Measured:
 def command_for(solver: str, spec: Path) -> list[str]:
     if solver == "omega":
         return [sys.executable, OMEGA_DRIVER, "--json", str(spec)]
+    if solver == "synth":
+        strategy = str(spec.with_suffix(".strategy.json"))
+        return [GR1SPLIT, "synth", "-q", "--method", "decompose", "--jobs", "2",
+                "-o", strategy, str(spec)]
     base = [GR1SPLIT, "check", "--json", "-q"]
     if solver == "mono":
         return [*base, "--method", "monolithic", "--jobs", "1", str(spec)]
+    if solver in ("never", "always"):
+        return [*base, "--reorder", solver, "--method", "decompose", "--jobs", "2", str(spec)]
     jobs = {"dec1": "1", "dec2": "2"}[solver]
     return [*base, "--method", "decompose", "--jobs", jobs, str(spec)]
 
@@ -291,10 +319,13 @@ class Run:
     realizable: bool | None  # None on timeout or skip
     status: str  # ok | timeout | skipped
     detail: dict[str, Any] = field(default_factory=dict)
+    style: str = "arith"  # how scripts/gridworld.py wrote the instance
 
 
-def instance_name(size: int, density: float, goals: int, seed: int) -> str:
-    return f"grid_{size}x{size}_d{density}_n{goals}_s{seed}"
+def instance_name(size: int, density: float, goals: int, seed: int, style: str) -> str:
+    from gridworld import instance_stem
+
+    return instance_stem(size, density, goals, seed, style)
 
 
 def parse_verdict(solver: str, spec: Path, m: Measured) -> tuple[bool, dict]:
@@ -302,6 +333,8 @@ def parse_verdict(solver: str, spec: Path, m: Measured) -> tuple[bool, dict]:
     where = f"{LABELS[solver]} on {spec.name}"
     if m.returncode not in (0, 1):
         raise BenchFailure(f"{where} exited with status {m.returncode}:\n{m.stderr[-2000:]}")
+    if solver == "synth":
+        return _synth_verdict(where, spec, m)
     try:
         data = json.loads(m.stdout)
     except json.JSONDecodeError:
@@ -329,6 +362,21 @@ def parse_verdict(solver: str, spec: Path, m: Measured) -> tuple[bool, dict]:
     return realizable, {k: data[k] for k in keep if k in data}
 
 
+def _synth_verdict(where: str, spec: Path, m: Measured) -> tuple[bool, dict]:
+    """synth's verdict is its exit status; a realizable spec leaves a strategy file."""
+    strategy = spec.with_suffix(".strategy.json")
+    if m.returncode == 1:
+        if strategy.exists():
+            raise BenchFailure(f"{where}: unrealizable, yet a strategy was written")
+        return False, {}
+    try:
+        nodes = len(json.loads(strategy.read_text(encoding="utf-8"))["nodes"])
+    except (OSError, ValueError, KeyError, TypeError):
+        raise BenchFailure(f"{where}: realizable, but no readable strategy file") from None
+    strategy.unlink()
+    return True, {"strategy_nodes": nodes}
+
+
 class Bench:
     def __init__(self, args: argparse.Namespace, folder: Path, partial: Path):
         self.args = args
@@ -336,6 +384,7 @@ class Bench:
         self.partial = partial  # every run so far, rewritten after each instance
         self.runs: list[Run] = []
         self.omega_gave_up: dict[str, int] = {}  # series -> point of first timeout
+        self.omega_styles = set(args.omega_styles)
 
     def log(self, text: str) -> None:
         print(text, file=sys.stderr, flush=True)
@@ -348,38 +397,46 @@ class Bench:
     def instance(
         self, series: str, point: int, size: int, density: float, goals: int, seed: int
     ) -> None:
+        """Every solver on the instance in every style; the verdicts must all agree."""
         from gridworld import gridworld, to_yaml
 
-        name = instance_name(size, density, goals, seed)
-        spec = self.folder / f"{name}.yaml"
-        spec.write_text(to_yaml(gridworld(size, density, goals, seed), name))
+        specs = {}
+        for style in self.args.styles:
+            name = instance_name(size, density, goals, seed, style)
+            specs[style] = self.folder / f"{name}.yaml"
+            specs[style].write_text(to_yaml(gridworld(size, density, goals, seed, style), name))
         verdicts: dict[str, bool] = {}
         for repeat in range(self.args.repeat):
             # rotate the order so no solver always runs first (or last)
-            chosen = tuple(self.args.solvers)
+            chosen = tuple((style, solver) for style in specs for solver in self.args.solvers)
             shift = (seed + repeat) % len(chosen)
-            order = chosen[shift:] + chosen[:shift]
-            for solver in order:
-                run = self.one(series, point, size, density, goals, seed, repeat, solver, spec)
+            for style, solver in chosen[shift:] + chosen[:shift]:
+                run = self.one(series, point, size, density, goals, seed, repeat, solver,
+                               specs[style], style)
                 self.runs.append(run)
                 if run.realizable is not None:
-                    verdicts[f"{solver}#{repeat}"] = run.realizable
+                    verdicts[f"{style} {solver}#{repeat}"] = run.realizable
             if len(set(verdicts.values())) > 1:
-                kept = self.args.output / f"DISAGREEMENT-{name}.yaml"
-                shutil.copyfile(spec, kept)
                 listing = ", ".join(
                     f"{k}: {'realizable' if v else 'unrealizable'}"
                     for k, v in sorted(verdicts.items())
                 )
+                kept = []
+                for spec in specs.values():
+                    kept.append(self.args.output / f"DISAGREEMENT-{spec.name}")
+                    shutil.copyfile(spec, kept[-1])
                 raise BenchFailure(
-                    f"the solvers DISAGREE on {name} ({listing}); the spec is kept as {kept}"
+                    f"the solvers DISAGREE on {spec.stem} ({listing}); the specs are kept as "
+                    + ", ".join(map(str, kept))
                 )
-        spec.unlink()
+        for spec in specs.values():
+            spec.unlink()
         self.partial.write_text(
             json.dumps({"runs": [asdict(r) for r in self.runs]}) + "\n", encoding="utf-8"
         )
 
-    def one(self, series, point, size, density, goals, seed, repeat, solver, spec) -> Run:
+    def one(self, series, point, size, density, goals, seed, repeat, solver, spec,
+            style) -> Run:
         base = dict(
             series=series,
             point=point,
@@ -389,8 +446,14 @@ class Bench:
             seed=seed,
             repeat=repeat,
             solver=solver,
+            style=style,
         )
-        if solver == "omega" and point > self.omega_gave_up.get(series, point):
+        if solver == "omega" and style not in self.omega_styles:
+            return Run(**base, seconds=None, peak_rss=None, realizable=None, status="skipped",
+                       detail={"reason": f"omega runs on the {', '.join(self.omega_styles)}"
+                               " style only (--omega-styles)"})
+        gave_up = self.omega_gave_up.get((series, style), point)
+        if solver == "omega" and point > gave_up:
             return Run(
                 **base,
                 seconds=None,
@@ -398,15 +461,16 @@ class Bench:
                 realizable=None,
                 status="skipped",
                 detail={
-                    "reason": f"omega timed out at {self.omega_gave_up[series]} in this series"
+                    "reason": f"omega timed out at {gave_up} in this series"
                 },
             )
         timeout = self.args.omega_timeout if solver == "omega" else self.args.timeout
         m = run_measured(command_for(solver, spec), timeout)
         if m.timed_out:
-            self.log(f"  {series} {point} seed {seed} {solver}: TIMEOUT after {timeout:.0f} s")
+            self.log(f"  {series} {point} seed {seed} {style} {solver}:"
+                     f" TIMEOUT after {timeout:.0f} s")
             if solver == "omega" and not self.args.omega_keep_going:
-                self.omega_gave_up.setdefault(series, point)
+                self.omega_gave_up.setdefault((series, style), point)
             return Run(
                 **base,
                 seconds=m.seconds,
@@ -421,7 +485,7 @@ class Bench:
             shutil.copyfile(spec, self.args.output / f"FAILED-{spec.name}")
             raise
         self.log(
-            f"  {series} {point:>2} seed {seed} {solver:>5}: {m.seconds:7.3f} s"
+            f"  {series} {point:>2} seed {seed} {style:>5} {solver:>6}: {m.seconds:7.3f} s"
             f" (cpu {m.cpu_seconds:6.2f})"
             f" {m.peak_rss / 2**20:6.1f} MiB"
             f" {'realizable' if realizable else 'unrealizable'}"
@@ -527,13 +591,56 @@ RATIOS = (
 )
 
 
-def summary(runs: list[Run]) -> dict[tuple[str, int], dict[str, Any]]:
-    rows: dict[tuple[str, int], dict[str, Any]] = {}
+def _best_fixed(runs: list[Run]) -> tuple[float | None, bool]:
+    """Median over instances and repeats of auto / min(never, always), auto being dec2.
+
+    Each run pairs the three on one instance, back to back. A fixed policy
+    that timed out counts with its timeout; auto timing out makes the ratio
+    a lower bound.
+    """
+    index = {(r.seed, r.repeat, r.solver): r for r in runs}
+    ratios, bounded = [], False
+    for (seed, repeat, solver), auto in index.items():
+        if solver != "dec2" or auto.status == "skipped":
+            continue
+        fixed = [index.get((seed, repeat, policy)) for policy in ("never", "always")]
+        if any(f is None or f.status not in ("ok", "timeout") for f in fixed):
+            continue
+        best = min(f.detail["timeout"] if f.status == "timeout" else f.seconds for f in fixed)
+        if auto.status == "timeout":
+            bounded = True
+            ratios.append(auto.detail["timeout"] / best)
+        else:
+            ratios.append(auto.seconds / best)
+    if not ratios:
+        return None, False
+    return statistics.median(ratios), bounded
+
+
+def _encode_share(runs: list[Run]) -> float | None:
+    """Median over dec2 runs of encode_seconds / (encode + solve), in-process."""
+    shares = [
+        r.detail["encode_seconds"] / r.detail["seconds"]
+        for r in runs
+        if r.solver == "dec2" and r.status == "ok" and r.detail.get("seconds")
+    ]
+    return statistics.median(shares) if shares else None
+
+
+RowKey = tuple[str, str, int]
+"""(series, style, point)."""
+
+
+def summary(runs: list[Run]) -> dict[RowKey, dict[str, Any]]:
+    rows: dict[RowKey, dict[str, Any]] = {}
     for r in runs:
-        rows.setdefault((r.series, r.point), {"runs": []})["runs"].append(r)
+        rows.setdefault((r.series, r.style, r.point), {"runs": []})["runs"].append(r)
     for row in rows.values():
         row["cells"] = {s: _cell([r for r in row["runs"] if r.solver == s]) for s in SOLVERS}
         row["ratios"] = {label: _pairs(row["runs"], top, bottom) for top, bottom, label in RATIOS}
+        row["auto / best fixed"] = _best_fixed(row["runs"])
+        row["synth / check"] = _pairs(row["runs"], "synth", "dec2")
+        row["encode share"] = _encode_share(row["runs"])
         verdicts = [r.realizable for r in row["runs"] if r.realizable is not None]
         instances = {(r.seed) for r in row["runs"]}
         row["instances"] = len(instances)
@@ -554,7 +661,17 @@ def _mib(value: int | None) -> str:
     return "-" if value is None else f"{value / 2**20:.0f}"
 
 
-def table(rows, series: str) -> list[str]:
+MAIN_SOLVERS = ("mono", "dec1", "dec2", "omega")
+
+
+def _point_rows(rows, series: str, style: str):
+    for (s, st, point), row in sorted(rows.items()):
+        if s == series and st == style:
+            yield (f"{point}x{point}" if series == "fig4" else str(point)), row
+
+
+def table(rows, series: str, style: str) -> list[str]:
+    """The solvers against each other and omega, with the default reordering."""
     head = "t" if series == "fig4" else "n"
     lines = [
         f"| {head} | inst. | verdict | mono s | dec1 s | dec2 s | omega s | "
@@ -562,19 +679,40 @@ def table(rows, series: str) -> list[str]:
         + " | dec2 pool | peak RSS MiB mono / dec1 / dec2 / omega |",
         "|" + "---|" * (9 + len(RATIOS)),
     ]
-    for (s, point), row in sorted(rows.items()):
-        if s != series:
-            continue
+    for label, row in _point_rows(rows, series, style):
         cells = row["cells"]
-        label = f"{point}x{point}" if series == "fig4" else str(point)
         lines.append(
             f"| {label} | {row['instances']} | {row['verdict']} | "
-            + " | ".join(cells[x].text() for x in SOLVERS)
+            + " | ".join(cells[x].text() for x in MAIN_SOLVERS)
             + " | "
             + " | ".join(_ratio_text(row["ratios"][lab]) for _, _, lab in RATIOS)
             + f" | {_pool(row['runs'])} | "
-            + " / ".join(_mib(cells[x].peak_rss) for x in SOLVERS)
+            + " / ".join(_mib(cells[x].peak_rss) for x in MAIN_SOLVERS)
             + " |"
+        )
+    return lines
+
+
+def policy_table(rows, series: str, style: str) -> list[str]:
+    """The reordering policies of dec2, synth against check, the encoding's share."""
+    head = "t" if series == "fig4" else "n"
+    lines = [
+        f"| {head} | auto s | never s | always s | auto / best fixed | synth s"
+        " | synth / check | strategy nodes | encode share of check |",
+        "|" + "---|" * 9,
+    ]
+    for label, row in _point_rows(rows, series, style):
+        cells = row["cells"]
+        nodes = [r.detail["strategy_nodes"] for r in row["runs"]
+                 if r.solver == "synth" and "strategy_nodes" in r.detail]
+        share = row["encode share"]
+        lines.append(
+            f"| {label} | "
+            + " | ".join(cells[x].text() for x in ("dec2", "never", "always"))
+            + f" | {_ratio_text(row['auto / best fixed'])} | {cells['synth'].text()}"
+            + f" | {_ratio_text(row['synth / check'])}"
+            + f" | {statistics.median(nodes) if nodes else '-'}"
+            + f" | {'-' if share is None else f'{share:.0%}'} |"
         )
     return lines
 
@@ -590,7 +728,7 @@ def targets(rows) -> list[str]:
     pts = [
         (k, r)
         for k, r in sorted(rows.items())
-        if (k[0] == "fig5" and k[1] >= 6) or (k == ("fig4", 14))
+        if (k[0] == "fig5" and k[2] >= 6) or (k[0] == "fig4" and k[2] == 14)
     ]
     vals = [(k, r["ratios"]["dec1 / dec2"][0]) for k, r in pts]
     vals = [(k, v) for k, v in vals if v is not None]
@@ -619,7 +757,11 @@ def targets(rows) -> list[str]:
             )
         )
     # 3. ours >= 5x faster than omega on the paper's 14x14 instances
-    pts = [(k, r) for k, r in sorted(rows.items()) if k[0] == "fig5" or k == ("fig4", 14)]
+    pts = [
+        (k, r)
+        for k, r in sorted(rows.items())
+        if k[0] == "fig5" or (k[0] == "fig4" and k[2] == 14)
+    ]
     for ours in ("dec2", "dec1", "mono"):
         vals = [
             (
@@ -641,76 +783,104 @@ def targets(rows) -> list[str]:
         "- memory: the peak RSS of the whole process tree is in every row"
         " (last column, the maximum over the row's runs)"
     )
+    # issue 11: the reordering policy, synth at the cost of check, the encoding
+    out.append(_every(rows, "auto within 1.2x of the better of never and always at every point",
+                      lambda k, r: r["auto / best fixed"][0], lambda v: v <= 1.2,
+                      "auto / best fixed"))
+    out.append(_every(rows, "synth <= 2x check at every point from 14x14 up",
+                      lambda k, r: r["synth / check"][0] if k[0] == "fig5" or k[2] >= 14
+                      else None, lambda v: v <= 2, "synth / check"))
+    out.append(_every(rows, "encoding under 10 % of a check at every point",
+                      lambda k, r: r["encode share"], lambda v: v < 0.1, "encode share",
+                      percent=True))
     return out
 
 
-def _pt(key: tuple[str, int]) -> str:
-    series, point = key
-    return f"t={point}" if series == "fig4" else f"n={point}"
+def _every(rows, claim: str, value_of, holds, name: str, percent: bool = False) -> str:
+    """One target line: does ``holds`` accept ``value_of`` at every point that has one?"""
+    values = [(k, value_of(k, r)) for k, r in sorted(rows.items())]
+    values = [(k, v) for k, v in values if v is not None]
+    if not values:
+        return f"- {claim}: **n/a** (no such point run)"
+    shown = (lambda v: f"{v:.0%}") if percent else (lambda v: f"{v:.2f}")
+    failing = [f"{_pt(k)}: {shown(v)}" for k, v in values if not holds(v)]
+    low, high = min(v for _, v in values), max(v for _, v in values)
+    if failing:
+        return f"- {claim}: **NOT MET** ({name} fails at {', '.join(failing)})"
+    return f"- {claim}: **MET** ({name} from {shown(low)} to {shown(high)})"
+
+
+def _pt(key: RowKey) -> str:
+    series, style, point = key
+    return f"{style} t={point}" if series == "fig4" else f"{style} n={point}"
 
 
 def plot(rows, series: str, path: Path, title: str) -> None:
+    """Median time against t or n, one panel per style, one line per solver."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import matplotlib.ticker
 
-    styles = {
+    looks = {
         "mono": ("tab:blue", "o"),
         "dec1": ("tab:orange", "s"),
         "dec2": ("tab:green", "^"),
+        "never": ("tab:olive", "v"),
+        "always": ("tab:purple", "<"),
+        "synth": ("tab:brown", "P"),
         "omega": ("tab:red", "D"),
     }
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=120)
-    keys = sorted(k for k in rows if k[0] == series)
-    for solver in SOLVERS:
-        colour, marker = styles[solver]
-        xs, ys, lo, hi, tx, ty = [], [], [], [], [], []
-        for key in keys:
-            row = rows[key]
-            cell = row["cells"][solver]
-            if cell.value is None:
-                continue
-            if cell.bounded:
-                tx.append(key[1])
-                ty.append(cell.value)
-                continue
-            times = [r.seconds for r in row["runs"] if r.solver == solver and r.status == "ok"]
-            xs.append(key[1])
-            ys.append(cell.value)
-            lo.append(cell.value - min(times))
-            hi.append(max(times) - cell.value)
-        if xs:
-            ax.errorbar(
-                xs, ys, yerr=[lo, hi], color=colour, marker=marker, capsize=3, label=LABELS[solver]
-            )
-        if tx:
-            ax.scatter(
-                tx,
-                ty,
-                facecolors="none",
-                edgecolors=colour,
-                marker=marker,
-                s=60,
-                label=f"{LABELS[solver]} (timeout, lower bound)",
-            )
-    ax.set_yscale("log")
-    plain = matplotlib.ticker.FuncFormatter(lambda y, _: f"{y:g}")
-    # label the minor ticks 2, 3 and 5 of each decade only
-    some = matplotlib.ticker.FuncFormatter(lambda y, _: f"{y:g}" if f"{y:.0e}"[0] in "235" else "")
-    ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_formatter(some)
-    ax.tick_params(axis="y", which="minor", labelsize=7)
-    ax.set_xlabel("grid size t (t x t)" if series == "fig4" else "number of liveness guarantees n")
-    ax.set_ylabel("wall time per check, s (median; bars: min-max)")
-    ax.set_title(title, fontsize=10)
-    ax.set_xticks([k[1] for k in keys])
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    styles = [st for st in STYLES if any(k[0] == series and k[1] == st for k in rows)]
+    fig, axes = plt.subplots(1, max(len(styles), 1), figsize=(6.4 * max(len(styles), 1), 4.6),
+                             dpi=120, sharey=True, squeeze=False)
+    for ax, style in zip(axes[0], styles):
+        keys = sorted(k for k in rows if k[0] == series and k[1] == style)
+        for solver in SOLVERS:
+            _plot_solver(ax, rows, keys, solver, *looks[solver])
+        ax.set_yscale("log")
+        plain = matplotlib.ticker.FuncFormatter(lambda y, _: f"{y:g}")
+        # label the minor ticks 2, 3 and 5 of each decade only
+        some = matplotlib.ticker.FuncFormatter(
+            lambda y, _: f"{y:g}" if f"{y:.0e}"[0] in "235" else "")
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(some)
+        ax.tick_params(axis="y", which="minor", labelsize=7)
+        ax.set_xlabel("grid size t (t x t)" if series == "fig4"
+                      else "number of liveness guarantees n")
+        ax.set_ylabel("wall time per run, s (median; bars: min-max)")
+        ax.set_title(f"{title}; {style} style", fontsize=9)
+        ax.set_xticks([k[2] for k in keys])
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def _plot_solver(ax, rows, keys, solver: str, colour: str, marker: str) -> None:
+    xs, ys, lo, hi, tx, ty = [], [], [], [], [], []
+    for key in keys:
+        row = rows[key]
+        cell = row["cells"][solver]
+        if cell.value is None:
+            continue
+        if cell.bounded:
+            tx.append(key[2])
+            ty.append(cell.value)
+            continue
+        times = [r.seconds for r in row["runs"] if r.solver == solver and r.status == "ok"]
+        xs.append(key[2])
+        ys.append(cell.value)
+        lo.append(cell.value - min(times))
+        hi.append(max(times) - cell.value)
+    if xs:
+        ax.errorbar(xs, ys, yerr=[lo, hi], color=colour, marker=marker, capsize=3,
+                    label=LABELS[solver])
+    if tx:
+        ax.scatter(tx, ty, facecolors="none", edgecolors=colour, marker=marker, s=60,
+                   label=f"{LABELS[solver]} (timeout, lower bound)")
 
 
 def _versions() -> str:
@@ -755,6 +925,8 @@ def meta(
                 "timeout",
                 "omega_keep_going",
                 "solvers",
+                "styles",
+                "omega_styles",
             )
         },
         "error": error,
@@ -789,20 +961,21 @@ def report(runs: list[Run], info: dict[str, Any], name: str) -> str:
         " (`scripts/omega_game.py`). dec2 pool: in how many dec2 runs"
         " gr1split started its process pool (it plays the games in-process"
         " while they are small). Peak RSS: the whole process tree"
-        " (max over the row's runs).",
+        " (max over the row's runs). Policy tables: auto = dec2 (the default"
+        " `--reorder auto`), never / always = dec2 with that `--reorder`;"
+        " auto / best fixed is the median of per-run auto / min(never, always);"
+        " synth = `gr1split synth -o FILE` with dec2's options, synth / check the"
+        " median of per-run synth / dec2; encode share = encode_seconds /"
+        " seconds of dec2's JSON (in-process, start-up excluded). Styles:"
+        " `arith` = arithmetic moves, `cells` = one rule per free cell"
+        " (scripts/gridworld.py --style).",
         "",
-        f"## Fig. 4: t x t grid, wall density {FIG4_DENSITY}, {FIG4_GOALS} goals",
-        "",
-        *table(rows, "fig4"),
-        "",
-        f"![Fig. 4](fig4-{name}.png)",
-        "",
-        f"## Fig. 5: {FIG5_SIZE}x{FIG5_SIZE} grid, wall density {FIG5_DENSITY}, n goals",
-        "",
-        *table(rows, "fig5"),
-        "",
-        f"![Fig. 5](fig5-{name}.png)",
-        "",
+        *_series_section(rows, "fig4", name,
+                         f"Fig. 4: t x t grid, wall density {FIG4_DENSITY}, {FIG4_GOALS} goals",
+                         a.get("styles", ["arith"])),
+        *_series_section(rows, "fig5", name,
+                         f"Fig. 5: {FIG5_SIZE}x{FIG5_SIZE} grid, wall density {FIG5_DENSITY},"
+                         " n goals", a.get("styles", ["arith"])),
         "## Targets (as measured in this run)",
         "",
         *targets(rows),
@@ -820,6 +993,18 @@ def report(runs: list[Run], info: dict[str, Any], name: str) -> str:
             "",
         ]
     return "\n".join(lines)
+
+
+def _series_section(rows, series: str, name: str, title: str, styles) -> list[str]:
+    lines = [f"## {title}", ""]
+    for style in styles:
+        lines += [
+            f"### {style} style: the solvers", "", *table(rows, series, style), "",
+            f"### {style} style: reordering policies (dec2), synth, encoding", "",
+            *policy_table(rows, series, style), "",
+        ]
+    figure = "Fig. 4" if series == "fig4" else "Fig. 5"
+    return lines + [f"![{figure}]({series}-{name}.png)", ""]
 
 
 def write_outputs(
@@ -861,6 +1046,14 @@ def _names(text: str) -> list[str]:
     return [s for s in SOLVERS if s in names]
 
 
+def _style_names(text: str) -> list[str]:
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    bad = sorted(set(names) - set(STYLES))
+    if bad or not names:
+        raise argparse.ArgumentTypeError(f"not styles: {bad or text!r}")
+    return [s for s in STYLES if s in names]
+
+
 def _ints(text: str) -> list[int]:
     return [int(x) for x in text.split(",") if x.strip()] if text else []
 
@@ -875,7 +1068,7 @@ def main(argv: list[str] | None = None) -> int:
         "--mode",
         choices=sorted(MODES),
         default="quick",
-        help="quick (< 2 min on 2 cores, default) or full",
+        help="quick (about 3 min on 2 cores, default) or full (about 2 hours)",
     )
     parser.add_argument("--fig4", type=_ints, help="grid sizes t, e.g. 8,10,14")
     parser.add_argument("--fig5", type=_ints, help="goal counts n, e.g. 2,6,12")
@@ -887,7 +1080,19 @@ def main(argv: list[str] | None = None) -> int:
         "--solvers",
         type=_names,
         default=list(SOLVERS),
-        help="comma-separated subset of mono,dec1,dec2,omega (default: all four)",
+        help="comma-separated subset of " + ",".join(SOLVERS) + " (default: all)",
+    )
+    parser.add_argument(
+        "--styles",
+        type=_style_names,
+        default=list(STYLES),
+        help="comma-separated gridworld styles, arith,cells (default: both)",
+    )
+    parser.add_argument(
+        "--omega-styles",
+        type=_style_names,
+        default=["arith"],
+        help="the styles omega runs on (default: arith; on cells it is very slow)",
     )
     parser.add_argument(
         "--omega-keep-going",

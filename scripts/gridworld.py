@@ -17,11 +17,18 @@ of all cells), skipping any cell whose removal would split the free cells, so
 the free cells stay 4-connected. Goal cells a_1..a_n, b_1..b_n are 2n
 distinct free cells; the two start cells are distinct free cells.
 
+Two styles write the same game (``--style``): ``arith`` (the default) with
+arithmetic moves and one clause per wall; ``cells`` cell by cell, as
+region-based robotics front ends and gr1c specs do: per agent one rule
+``(x = 3 & y = 4) -> (next cell is that cell or a free 4-neighbour)`` for each
+free cell, and the collision as one clause per free cell.
+
 Usage::
 
     python scripts/gridworld.py --size 14 --density 0.3 --goals 6 --seed 1
     python scripts/gridworld.py --size 5 --density 0.1 --goals 2 --seed 1 \\
         --format yaml -o specs/grid_5x5_n2
+    python scripts/gridworld.py --size 20 --density 0.1 --goals 6 --seed 1 --style cells
 
 The same arguments always give byte-identical files. From another script::
 
@@ -152,19 +159,39 @@ def _connected(cells: set[Cell]) -> bool:
     return len(seen) == len(cells)
 
 
-def world_spec(world: Gridworld) -> Spec:
-    """The GR(1) spec of an instance, in the YAML schema."""
+STYLES = ("arith", "cells")
+"""How motion is written: ``arith`` with arithmetic moves (``x' = x + 1``),
+``cells`` one rule per free cell, as region-based front ends and gr1c specs do."""
+
+
+def world_spec(world: Gridworld, style: str = "arith") -> Spec:
+    """The GR(1) spec of an instance, in the YAML schema, written in ``style``.
+
+    Both styles give the same game on every cell an agent can reach: ``arith``
+    moves by arithmetic and forbids each wall cell; ``cells`` has one
+    implication per free cell listing that cell and its free 4-neighbours
+    (walls are excluded by those rules) and the collision as one clause per
+    free cell.
+    """
+    if style not in STYLES:
+        raise ValueError(f"style must be one of {STYLES}, not {style!r}")
     domain = f"0..{world.size - 1}"
+    if style == "arith":
+        agent = _movement("ax", "ay", world.walls)
+        robot = _movement("rx", "ry", world.walls)
+        collision = ["!(rx' = ax' & ry' = ay')"]
+    else:
+        free = _free_cells(world)
+        agent = _cell_movement("ax", "ay", free)
+        robot = _cell_movement("rx", "ry", free)
+        collision = [f"!({_at_next('rx', 'ry', c)} & {_at_next('ax', 'ay', c)})" for c in free]
     return {
         "env_vars": {"ax": domain, "ay": domain},
         "sys_vars": {"rx": domain, "ry": domain},
         "env_init": [_at("ax", "ay", world.agent_start)],
         "sys_init": [_at("rx", "ry", world.robot_start)],
-        "env_safety": _movement("ax", "ay", world.walls),
-        "sys_safety": [
-            *_movement("rx", "ry", world.walls),
-            "!(rx' = ax' & ry' = ay')",
-        ],
+        "env_safety": agent,
+        "sys_safety": [*robot, *collision],
         "env_prog": [_at("ax", "ay", b) for _, b in world.goals],
         "sys_prog": [
             f"{_at('rx', 'ry', a)} & {_at('ax', 'ay', b)}" for a, b in world.goals
@@ -174,6 +201,10 @@ def world_spec(world: Gridworld) -> Spec:
 
 def _at(vx: str, vy: str, cell: Cell) -> str:
     return f"{vx} = {cell[0]} & {vy} = {cell[1]}"
+
+
+def _at_next(vx: str, vy: str, cell: Cell) -> str:
+    return f"{vx}' = {cell[0]} & {vy}' = {cell[1]}"
 
 
 def _movement(vx: str, vy: str, walls: Iterable[Cell]) -> list[str]:
@@ -194,17 +225,41 @@ def _movement(vx: str, vy: str, walls: Iterable[Cell]) -> list[str]:
     return [step, *(f"!({vx}' = {x} & {vy}' = {y})" for x, y in walls)]
 
 
-def gridworld(size: int, density: float, goals: int, seed: int) -> Spec:
-    """The spec of the instance drawn with these parameters."""
-    return world_spec(make_world(size, density, goals, seed))
+def _free_cells(world: Gridworld) -> list[Cell]:
+    walls = set(world.walls)
+    return [cell for cell in _cells(world.size) if cell not in walls]
 
 
-def describe(world: Gridworld, density: float, seed: int) -> str:
+def _cell_movement(vx: str, vy: str, free: list[Cell]) -> list[str]:
+    """One rule per free cell: stay, or step to a free 4-neighbour."""
+    cells = set(free)
+    rules = []
+    for x, y in free:
+        targets = [(x, y), (x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
+        step = " | ".join(f"({_at_next(vx, vy, t)})" for t in targets if t in cells)
+        rules.append(f"({_at(vx, vy, (x, y))}) -> ({step})")
+    return rules
+
+
+def gridworld(size: int, density: float, goals: int, seed: int, style: str = "arith") -> Spec:
+    """The spec of the instance drawn with these parameters, written in ``style``."""
+    return world_spec(make_world(size, density, goals, seed), style)
+
+
+def instance_stem(size: int, density: float, goals: int, seed: int,
+                  style: str = "arith") -> str:
+    """The file name (no suffix) of an instance: ``grid_TxT_dD_nN_sS[_cells]``."""
+    stem = f"grid_{size}x{size}_d{density}_n{goals}_s{seed}"
+    return stem if style == "arith" else f"{stem}_{style}"
+
+
+def describe(world: Gridworld, density: float, seed: int, style: str = "arith") -> str:
     """A comment for the files: generator, parameters, map and goals."""
     lines = [
         "generated by scripts/gridworld.py"
         f" --size {world.size} --density {density}"
-        f" --goals {len(world.goals)} --seed {seed}",
+        f" --goals {len(world.goals)} --seed {seed}"
+        + ("" if style == "arith" else f" --style {style}"),
         "robot (rx, ry) is the system, agent (ax, ay) the environment;"
         " x is the column, y the row",
         "map, y = 0 on top: # wall, . free, A agent start, R robot start",
@@ -294,6 +349,12 @@ def main(argv: list[str] | None = None) -> int:
         help="which files to write (default: both)",
     )
     parser.add_argument(
+        "--style",
+        choices=STYLES,
+        default="arith",
+        help="arith: arithmetic moves (default); cells: one rule per free cell",
+    )
+    parser.add_argument(
         "-o",
         "--output",
         metavar="PATH_PREFIX",
@@ -308,10 +369,10 @@ def main(argv: list[str] | None = None) -> int:
     prefix = args.output or str(
         PROJECT_ROOT
         / "specs"
-        / f"grid_{args.size}x{args.size}_d{args.density}_n{args.goals}_s{args.seed}"
+        / instance_stem(args.size, args.density, args.goals, args.seed, args.style)
     )
-    spec = world_spec(world)
-    comment = describe(world, args.density, args.seed)
+    spec = world_spec(world, args.style)
+    comment = describe(world, args.density, args.seed, args.style)
     outputs = []
     if args.format in ("yaml", "both"):
         outputs.append((Path(prefix + ".yaml"), to_yaml(spec, comment)))

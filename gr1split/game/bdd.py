@@ -28,11 +28,23 @@ def cudd_available() -> bool:
 
 
 REORDER_MODES = ("auto", "always", "never")
-# Live nodes past which the "auto" mode switches CUDD's dynamic reordering on.
-# Small games run faster in the declared order (current and next bits
-# interleaved, integers most significant bit first); large ones need sifting
-# (slugs' basicEvasion: 85 s without it, 22 s with it on this machine).
+# The "auto" policy. The declared order (current and next bits interleaved,
+# integers most significant bit first, variables as declared) suits the
+# encodings that stay about as large as their encoding: there sifting
+# rearranges for the sets live at the moment and the fixpoints then run
+# slower (the 30x30 per-cell gridworld: 5 s in the declared order, 23 s
+# after two group siftings). A game whose BDDs keep growing needs sifting
+# (slugs' basicEvasion: 85 s without it, 23 s with it). So "auto" leaves
+# the order alone while encoding, and switches CUDD's dynamic reordering on
+# once the live nodes pass both AUTO_REORDER_NODES and AUTO_REORDER_GROWTH
+# times the live nodes the encoding left (scripts/bench.py --reorder-table
+# measures the policy against "never" and "always").
 AUTO_REORDER_NODES = 50_000
+AUTO_REORDER_GROWTH = 4
+# While encoding, "auto" reorders only past this many live nodes (a guard
+# against an encoding that blows up in the declared order; no benchmark
+# spec comes near it).
+AUTO_REORDER_ENCODING_NODES = 1_000_000
 
 
 @dataclass
@@ -45,6 +57,8 @@ class Manager:
     reorder: str = "auto"
     reordering: bool = False
     max_memory: int | None = None  # bytes, as asked for (CUDD only)
+    encoded_nodes: int | None = None  # live nodes when the encoding was done
+
 
     def and_exists(self, u, v, qvars):
         if self.backend == "cudd":
@@ -74,10 +88,20 @@ class Manager:
         self.reordering = enabled
         self.bdd.configure(reordering=enabled)
 
+    def encoding_done(self) -> None:
+        """Record the size the encoding left: "auto" measures growth from it."""
+        self.encoded_nodes = self.node_count()
+
+    def auto_reorder_limit(self) -> int:
+        """Live nodes past which "auto" switches dynamic reordering on."""
+        if self.encoded_nodes is None:
+            return AUTO_REORDER_ENCODING_NODES
+        return max(AUTO_REORDER_NODES, AUTO_REORDER_GROWTH * self.encoded_nodes)
+
     def watch(self) -> None:
-        """In "auto" mode, switch dynamic reordering on once the BDDs grow large."""
+        """In "auto" mode, switch dynamic reordering on once the BDDs outgrow the encoding."""
         if (self.reorder == "auto" and not self.reordering and self.backend == "cudd"
-                and len(self.bdd) > AUTO_REORDER_NODES):
+                and self.node_count() > self.auto_reorder_limit()):
             self.set_reordering(True)
 
 
@@ -86,7 +110,8 @@ def make_manager(backend: str | None = None, max_memory: int | None = None,
     """A fresh manager; ``backend`` None means cudd when it imports.
 
     ``reorder``: "always" (CUDD's dynamic reordering from the start),
-    "never", or "auto" (off until the BDDs outgrow :data:`AUTO_REORDER_NODES`).
+    "never", or "auto" (off until the BDDs outgrow the encoding: see
+    :meth:`Manager.auto_reorder_limit`).
     """
     if backend not in (None, *BACKENDS):
         raise ValueError(f"unknown BDD backend {backend!r}; expected one of {BACKENDS}")

@@ -98,6 +98,7 @@ class SymbolicGame:
         self.sys_prog = [self.formula(f.tree) for f in spec.sys_prog] or [true]
         self.env_blocked = ~self.env_trans
         self.transition_assumptions = any(self.uses_next(u) for u in self.env_prog)
+        self.manager.encoding_done()
 
     # -- building -----------------------------------------------------------
 
