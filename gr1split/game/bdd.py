@@ -13,13 +13,33 @@ The fallback is never silent: :func:`make_manager` reports it through the
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any
 
 BACKENDS = ("cudd", "autoref")
 
 
+def import_dd() -> None:
+    """Import dd without networkx, which dd only needs for its graph exports.
+
+    ``dd._utils`` imports networkx when it can (about 80 ms of a 0.1 s
+    import here) and falls back when the import fails; gr1split never uses
+    those exports. So unless some module has imported networkx or dd
+    already, networkx is hidden while dd loads, and visible again after.
+    """
+    if "dd" in sys.modules or "networkx" in sys.modules:
+        return
+    sys.modules["networkx"] = None  # makes `import networkx` raise ImportError
+    try:
+        import dd  # noqa: F401
+        import dd._utils  # noqa: F401
+    finally:
+        del sys.modules["networkx"]
+
+
 def cudd_available() -> bool:
+    import_dd()
     try:
         import dd.cudd  # noqa: F401
     except ImportError:
@@ -132,6 +152,7 @@ def make_manager(backend: str | None = None, max_memory: int | None = None,
         if backend == "cudd":
             raise RuntimeError("dd.cudd cannot be imported; use --bdd autoref")
         fell_back = True
+    import_dd()
     import dd.autoref
 
     manager = Manager(dd.autoref.BDD(), "autoref", fell_back, reorder)
