@@ -14,6 +14,7 @@ The fallback is never silent: :func:`make_manager` reports it through the
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,6 +66,10 @@ AUTO_REORDER_GROWTH = 4
 # against an encoding that blows up in the declared order; no benchmark
 # spec comes near it).
 AUTO_REORDER_ENCODING_NODES = 1_000_000
+# Counting CUDD's live nodes walks the whole unique table (a millisecond or
+# more on a large one); the watchers, called per formula and per ring, reuse
+# a count this many seconds old.
+NODE_COUNT_SECONDS = 0.05
 
 
 @dataclass
@@ -78,6 +83,7 @@ class Manager:
     reordering: bool = False
     max_memory: int | None = None  # bytes, as asked for (CUDD only)
     encoded_nodes: int | None = None  # live nodes when the encoding was done
+    _counted: tuple[float, int] = (float("-inf"), 0)  # (when, live nodes) of the last count
 
 
     def and_exists(self, u, v, qvars):
@@ -96,7 +102,16 @@ class Manager:
 
     def node_count(self) -> int:
         """Live nodes in the manager."""
-        return len(self.bdd)
+        count = len(self.bdd)
+        self._counted = (time.perf_counter(), count)
+        return count
+
+    def recent_node_count(self) -> int:
+        """Live nodes, as counted at most :data:`NODE_COUNT_SECONDS` ago."""
+        when, count = self._counted
+        if time.perf_counter() - when > NODE_COUNT_SECONDS:
+            return self.node_count()
+        return count
 
     def pair(self, current: str, primed: str) -> None:
         """Keep a bit and its next copy adjacent when CUDD reorders (autoref: no-op)."""
@@ -121,7 +136,7 @@ class Manager:
     def watch(self) -> None:
         """In "auto" mode, switch dynamic reordering on once the BDDs outgrow the encoding."""
         if (self.reorder == "auto" and not self.reordering and self.backend == "cudd"
-                and self.node_count() > self.auto_reorder_limit()):
+                and self.recent_node_count() > self.auto_reorder_limit()):
             self.set_reordering(True)
 
 

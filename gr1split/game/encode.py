@@ -65,6 +65,7 @@ class SymbolicGame:
         self.manager = manager or make_manager()
         self.bdd = self.manager.bdd
         self.bits: dict[str, list[str]] = {}
+        self._cubes: dict[tuple[str, bool, int], object] = {}  # see value_cube
         for variable in spec.variables.values():
             names = [bit_name(variable, i) for i in range(bit_count(variable))]
             self.bits[variable.name] = names
@@ -137,6 +138,9 @@ class SymbolicGame:
         if isinstance(tree, Unary):
             return ~self.formula(tree.arg)
         if tree.op in ("=", "!=", "<", "<=", ">", ">="):
+            cube = self.value_cube(tree)
+            if cube is not None:
+                return cube if tree.op == "=" else ~cube
             return self.compare(tree.op, self.term(tree.left), self.term(tree.right))
         a, b = self.formula(tree.left), self.formula(tree.right)
         if tree.op == "&":
@@ -148,6 +152,41 @@ class SymbolicGame:
         if tree.op == "->":
             return ~a | b
         return self.bdd.apply("equiv", a, b)  # <->
+
+    def value_cube(self, tree: Binary):
+        """``x = c`` or ``c = x`` (also under ``!=``) as the cube of x's bits, else None.
+
+        The stored offset ``x - lo`` equals ``c - lo`` (FALSE when no bit
+        pattern holds that): inside x's domain the set :meth:`compare` builds
+        (outside it, on bit patterns past ``hi``, the arithmetic may wrap; no
+        predicate of the game reads those). Per-cell specs are thousands of
+        these; each cube is built once.
+        """
+        if tree.op not in ("=", "!="):
+            return None
+        left, right = tree.left, tree.right
+        if isinstance(left, Num):
+            left, right = right, left
+        if not (isinstance(left, Name) and isinstance(right, Num)):
+            return None
+        variable = self.spec.variables[left.name]
+        if variable.is_bool:
+            return None
+        key = (left.name, left.primed, right.value)
+        cube = self._cubes.get(key)
+        if cube is None:
+            offset = right.value - variable.lo
+            names = self.bits[left.name]
+            if 0 <= offset < 2 ** len(names):
+                cube = self._conj(
+                    self.bit(name, left.primed) if (offset >> i) & 1
+                    else ~self.bit(name, left.primed)
+                    for i, name in enumerate(names)
+                )
+            else:
+                cube = self.bdd.false
+            self._cubes[key] = cube
+        return cube
 
     def term(self, tree: Node) -> SymInt:
         """The bit vector of a (type-checked) integer term."""

@@ -165,7 +165,7 @@ def solve_gr1(game: SymbolicGame, init: str, *, keep_rings: bool = False,
             on_ring = None
             if progress is not None:
                 def on_ring(ring, name=f"goal {j + 1}", status=f"Z iteration {z_iterations}"):
-                    progress.game(name, status, ring, len(bdd))
+                    progress.game(name, status, ring, game.manager.recent_node_count())
             result = reach(game, bdd.false, goal, z, keep_rings=True, bound=previous[j],
                            on_ring=on_ring)
             iterations += result.iterations

@@ -59,7 +59,7 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     board.start(slot)
     try:
         result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set,
-                      on_ring=lambda ring: board.ring(slot, ring, len(game.bdd)))
+                      on_ring=lambda ring: board.ring(slot, ring, game.manager.recent_node_count()))
         if not result.won and not result.cancelled:
             cancel.set()
         result.pack()
@@ -147,11 +147,11 @@ def _play_here(game, states, which: GameSpec, strategy: bool, progress,
     """Play one game in this process, reporting its rings."""
 
     def on_ring(ring: int) -> None:
-        progress.game(which.name, "running", ring, len(game.bdd))
+        progress.game(which.name, "running", ring, game.manager.recent_node_count())
 
     result = play(game, states, which, strategy=strategy, on_ring=on_ring, cancelled=cancelled)
     if not result.cancelled:
-        progress.game(which.name, "done", 0, len(game.bdd))
+        progress.game(which.name, "done", 0, game.manager.recent_node_count())
     return result
 
 
