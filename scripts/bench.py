@@ -986,10 +986,10 @@ def report(runs: list[Run], info: dict[str, Any], name: str) -> str:
     )
     if skipped:
         lines += [
-            "omega was not run on the larger points of a series after its first"
-            " timeout there ("
+            "omega was skipped on some rows ("
             + "; ".join(f"{s}: {why}" for s, why in skipped)
-            + "); `--omega-keep-going` runs it anyway.",
+            + "); `--omega-keep-going` runs it past a timeout, `--omega-styles` on"
+            " other styles.",
             "",
         ]
     return "\n".join(lines)

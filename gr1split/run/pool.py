@@ -17,7 +17,6 @@ whatever they would find), and the blocking game then runs alone.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import time
 from dataclasses import dataclass, field
@@ -158,6 +157,8 @@ def _play_here(game, states, which: GameSpec, strategy: bool, progress,
 def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
              strategy: bool, progress) -> list[GameResult]:
     """Play ``chain`` in a forked joblib pool, watched for lost workers."""
+    import multiprocessing  # here, not at start-up: most checks never start a pool
+
     from joblib import Parallel, delayed, parallel_config
 
     context = multiprocessing.get_context("fork")
