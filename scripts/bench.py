@@ -591,13 +591,19 @@ RATIOS = (
 )
 
 
-def _best_fixed(runs: list[Run]) -> tuple[float | None, bool]:
+def _best_fixed(runs: list[Run], cpu: bool = False) -> tuple[float | None, bool]:
     """Median over instances and repeats of auto / min(never, always), auto being dec2.
 
     Each run pairs the three on one instance, back to back. A fixed policy
     that timed out counts with its timeout; auto timing out makes the ratio
-    a lower bound.
+    a lower bound. With ``cpu`` the ratio is of CPU seconds (process and
+    workers), which a loaded machine disturbs much less than wall time.
     """
+    def seconds(r: Run) -> float:
+        if r.status == "timeout":
+            return r.detail["timeout"]
+        return r.detail["cpu_seconds"] if cpu else r.seconds
+
     index = {(r.seed, r.repeat, r.solver): r for r in runs}
     ratios, bounded = [], False
     for (seed, repeat, solver), auto in index.items():
@@ -606,12 +612,8 @@ def _best_fixed(runs: list[Run]) -> tuple[float | None, bool]:
         fixed = [index.get((seed, repeat, policy)) for policy in ("never", "always")]
         if any(f is None or f.status not in ("ok", "timeout") for f in fixed):
             continue
-        best = min(f.detail["timeout"] if f.status == "timeout" else f.seconds for f in fixed)
-        if auto.status == "timeout":
-            bounded = True
-            ratios.append(auto.detail["timeout"] / best)
-        else:
-            ratios.append(auto.seconds / best)
+        bounded = bounded or auto.status == "timeout"
+        ratios.append(seconds(auto) / min(seconds(f) for f in fixed))
     if not ratios:
         return None, False
     return statistics.median(ratios), bounded
@@ -639,6 +641,7 @@ def summary(runs: list[Run]) -> dict[RowKey, dict[str, Any]]:
         row["cells"] = {s: _cell([r for r in row["runs"] if r.solver == s]) for s in SOLVERS}
         row["ratios"] = {label: _pairs(row["runs"], top, bottom) for top, bottom, label in RATIOS}
         row["auto / best fixed"] = _best_fixed(row["runs"])
+        row["auto / best fixed, cpu"] = _best_fixed(row["runs"], cpu=True)
         row["synth / check"] = _pairs(row["runs"], "synth", "dec2")
         row["encode share"] = _encode_share(row["runs"])
         verdicts = [r.realizable for r in row["runs"] if r.realizable is not None]
@@ -697,9 +700,9 @@ def policy_table(rows, series: str, style: str) -> list[str]:
     """The reordering policies of dec2, synth against check, the encoding's share."""
     head = "t" if series == "fig4" else "n"
     lines = [
-        f"| {head} | auto s | never s | always s | auto / best fixed | synth s"
-        " | synth / check | strategy nodes | encode share of check |",
-        "|" + "---|" * 9,
+        f"| {head} | auto s | never s | always s | auto / best fixed | same, CPU s"
+        " | synth s | synth / check | strategy nodes | encode share of check |",
+        "|" + "---|" * 10,
     ]
     for label, row in _point_rows(rows, series, style):
         cells = row["cells"]
@@ -709,7 +712,8 @@ def policy_table(rows, series: str, style: str) -> list[str]:
         lines.append(
             f"| {label} | "
             + " | ".join(cells[x].text() for x in ("dec2", "never", "always"))
-            + f" | {_ratio_text(row['auto / best fixed'])} | {cells['synth'].text()}"
+            + f" | {_ratio_text(row['auto / best fixed'])}"
+            + f" | {_ratio_text(row['auto / best fixed, cpu'])} | {cells['synth'].text()}"
             + f" | {_ratio_text(row['synth / check'])}"
             + f" | {statistics.median(nodes) if nodes else '-'}"
             + f" | {'-' if share is None else f'{share:.0%}'} |"
@@ -787,6 +791,9 @@ def targets(rows) -> list[str]:
     out.append(_every(rows, "auto within 1.2x of the better of never and always at every point",
                       lambda k, r: r["auto / best fixed"][0], lambda v: v <= 1.2,
                       "auto / best fixed"))
+    out.append(_every(rows, "the same in CPU seconds",
+                      lambda k, r: r["auto / best fixed, cpu"][0], lambda v: v <= 1.2,
+                      "auto / best fixed (CPU)"))
     out.append(_every(rows, "synth <= 2x check at every point from 14x14 up",
                       lambda k, r: r["synth / check"][0] if k[0] == "fig5" or k[2] >= 14
                       else None, lambda v: v <= 2, "synth / check"))
@@ -963,7 +970,9 @@ def report(runs: list[Run], info: dict[str, Any], name: str) -> str:
         " while they are small). Peak RSS: the whole process tree"
         " (max over the row's runs). Policy tables: auto = dec2 (the default"
         " `--reorder auto`), never / always = dec2 with that `--reorder`;"
-        " auto / best fixed is the median of per-run auto / min(never, always);"
+        " auto / best fixed is the median of per-run auto / min(never, always),"
+        " in wall and in CPU seconds (process and workers; a loaded machine"
+        " disturbs CPU seconds far less);"
         " synth = `gr1split synth -o FILE` with dec2's options, synth / check the"
         " median of per-run synth / dec2; encode share = encode_seconds /"
         " seconds of dec2's JSON (in-process, start-up excluded). Styles:"

@@ -103,6 +103,20 @@ class GameSpec:
         return "blocking" if self.target is None else f"chain {self.target + 1}"
 
 
+def state_distance(game: SymbolicGame, a, b) -> int:
+    """The L1 distance between two single states: sum over variables of |a - b|.
+
+    The scheduler's estimate of a chain game's cost (its rings grow from
+    the target until they meet the start): a Boolean counts 0 or 1.
+    """
+    values = []
+    for state in (a, b):
+        bits = game.bdd.pick(state, care_vars=game.state_bits)
+        values.append([sum(bits[name] << i for i, name in enumerate(game.bits[variable]))
+                       for variable in game.spec.variables])
+    return sum(abs(x - y) for x, y in zip(*values))
+
+
 @dataclass
 class GameResult:
     """What one game found, small enough to send back from a worker."""

@@ -12,7 +12,9 @@ Scheduling (DESIGN section 3): the n chain games run first, in parallel once
 they prove big enough to pay for the pool (:func:`solve_decomposed`). The
 blocking game is needed only when some chain game fails; the first failure
 sets a cancel flag that the other chain games read after every ring (``W = B``
-whatever they would find), and the blocking game then runs alone.
+whatever they would find), and the blocking game then runs alone. The games
+handed to the pool go longest first by an estimate (:func:`longest_first`),
+so that the last one to start is a short one.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import os
 import time
 from dataclasses import dataclass, field
 
-from gr1split.game.decompose import GameResult, GameSpec, play
+from gr1split.game.decompose import GameResult, GameSpec, play, state_distance
 from gr1split.game.encode import SymbolicGame
 from gr1split.run.progress import NoProgress
 from gr1split.run.supervise import Board, GameFailed, describe_failure, watching
@@ -114,7 +116,7 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
             mean = sum(r.seconds for r in results) / len(results)
             if not (parallel and left > 1 and mean * left > POOL_WORTH_SECONDS):
                 continue
-        rest = chain[position:]
+        rest = longest_first(game, states, chain[position:])
         if scheduler is not None:
             from gr1split.run.cluster import run_on_cluster
 
@@ -129,6 +131,18 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
         return DecomposedRun(blocking.won, False, results + [blocking], workers)
     first = next(r for r in results if r.game.target == 0)
     return DecomposedRun(bool(first.init_covered), True, results, workers)
+
+
+def longest_first(game: SymbolicGame, states: list, chain: list[GameSpec]) -> list[GameSpec]:
+    """The chain games by estimated cost, largest first (so two workers finish together).
+
+    The estimate is the distance from a game's start s_(t⊖1) to its target s_t
+    (:func:`gr1split.game.decompose.state_distance`); ties keep spec order.
+    """
+    def distance(which: GameSpec) -> int:
+        return state_distance(game, states[which.target - 1], states[which.target])
+
+    return sorted(chain, key=distance, reverse=True)
 
 
 def _after(seconds: float):
