@@ -28,6 +28,7 @@ from gr1split.game.decompose import GameSpec, detect, play
 from gr1split.game.encode import encode_spec as encode
 from gr1split.output.writers import to_json
 from gr1split.run import cluster as remote
+from gr1split.run.pool import longest_first
 from tests.randspec import specs
 from tests.test_decompose import CORNERS
 
@@ -197,8 +198,9 @@ def _big_grid(seed: int):
 
 
 class Killer:
-    """Kills the worker process playing chain 1 as soon as it reports a ring
-    (so surely mid-game), up to ``times`` times; counts every game's starts."""
+    """Kills the worker process playing slot 0 (the first game handed over) as
+    soon as it reports a ring (so surely mid-game), up to ``times`` times;
+    counts every game's starts."""
 
     def __init__(self, observer, times: int):
         self.times = times
@@ -246,6 +248,9 @@ def test_game_that_fails_twice_ends_the_run(cluster, observer):
     finally:
         killer.close()
     message = str(caught.value)
-    assert "game chain 1 failed twice" in message
+    game = encode(spec)
+    states = detect(game).states
+    first = longest_first(game, states, [GameSpec(t, "forall-exists") for t in range(6)])[0]
+    assert f"game {first.name} failed twice" in message
     assert cluster.scheduler_address in message
     assert killer.starts[0] == 3
