@@ -715,7 +715,7 @@ def policy_table(rows, series: str, style: str) -> list[str]:
             + f" | {_ratio_text(row['auto / best fixed'])}"
             + f" | {_ratio_text(row['auto / best fixed, cpu'])} | {cells['synth'].text()}"
             + f" | {_ratio_text(row['synth / check'])}"
-            + f" | {statistics.median(nodes) if nodes else '-'}"
+            + f" | {f'{statistics.median(nodes):.0f}' if nodes else '-'}"
             + f" | {'-' if share is None else f'{share:.0%}'} |"
         )
     return lines
