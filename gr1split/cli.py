@@ -46,6 +46,14 @@ class Reporter:
             self._console = Console(stderr=True, highlight=False, soft_wrap=True)
         return self._console
 
+    def batch_progress(self, total: int):
+        """One live line per running spec of a batch on a terminal; nothing otherwise or with -q."""
+        from gr1split.run.progress import LiveBatchProgress, NoBatchProgress
+
+        if self.quiet or not sys.stderr.isatty():
+            return NoBatchProgress()
+        return LiveBatchProgress(self.console, total)
+
     def info(self, text: str) -> None:
         if not self.quiet:
             self.console.print(text, markup=False)
@@ -62,6 +70,8 @@ def guarded(command):
     def wrapper(*args, **kwargs):
         try:
             return command(*args, **kwargs)
+        except click.ClickException:
+            raise  # click reports its own usage errors (exit 2)
         except SpecError as exc:
             click.echo(str(exc), err=True)
             sys.exit(EXIT_INPUT)
@@ -90,15 +100,82 @@ def guarded(command):
     return wrapper
 
 
-def spec_options(command):
-    """SPEC and --spec-format, shared by every command that reads a spec."""
+def spec_options(command, many: bool = False):
+    """SPEC (``many``: SPEC..., a batch) and --spec-format, for the commands that read specs."""
     command = click.option(
         "--spec-format",
         type=click.Choice(["yaml", "slugs"]),
         default=None,
         help="Format of SPEC (default: from the extension; needed for '-').",
     )(command)
+    if many:
+        return click.argument("specs", metavar="SPEC...", nargs=-1, required=True,
+                              type=click.Path(allow_dash=True))(command)
     return click.argument("spec", metavar="SPEC", type=click.Path(allow_dash=True))(command)
+
+
+def batch_options(command):
+    """The options of a batch of specs (see gr1split.batch), shared by check and synth."""
+    options = [
+        click.option("--junit", "junit", type=click.Path(dir_okay=False),
+                     default=None, metavar="FILE",
+                     help="Also write a JUnit XML report of the batch to FILE."),
+        click.option("--expect-from", type=click.Path(dir_okay=False), default=None,
+                     metavar="FILE",
+                     help="Expected verdicts from a manifest of path<TAB>verdict lines."),
+        click.option("--fail-fast", is_flag=True,
+                     help="Stop the batch at the first failure or error."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def _is_batch(specs: tuple[str, ...], junit, expect_from, fail_fast,
+              output_dir: bool = False) -> bool:
+    """Whether the command runs as a batch rather than exactly as for one spec."""
+    import os
+
+    return (len(specs) > 1 or any(os.path.isdir(s) for s in specs) or junit is not None
+            or expect_from is not None or fail_fast or output_dir)
+
+
+def _run_batch(command: str, specs, spec_format, report: Reporter, options: dict, *,
+               as_json: bool = False, junit=None, expect_from=None, fail_fast: bool = False,
+               output_dir: str | None = None, output_format: str = "json") -> int:
+    """Run a batch (gr1split.batch): one line (or JSON object) per spec; the batch's status."""
+    import time
+
+    from gr1split import batch
+    from gr1split.outfile import write_output
+    from gr1split.run.pool import default_jobs
+
+    started, clock = time.time(), time.perf_counter()
+    entries = batch.collect(list(specs), spec_format)
+    if output_dir is not None:
+        batch.check_strategy_names(entries, output_dir, output_format)
+        batch.make_output_dir(output_dir)
+    expectations = batch.read_manifest(expect_from) if expect_from is not None else None
+    job = batch.Job(command, options, output_format)
+    jobs = options["jobs"] or default_jobs()
+    reports = []
+    with report.batch_progress(len(entries)) as progress:
+        for done in batch.run(entries, job, jobs, expectations, fail_fast, output_dir, progress):
+            reports.append(done)
+            for warning in done.outcome.warnings if done.outcome else []:
+                report.info(warning)
+            for line in done.outcome.detail if done.outcome else []:
+                report.detail(f"{done.entry.path}: {line}")
+            click.echo(json.dumps(done.json()) if as_json else done.line())
+    seconds = time.perf_counter() - clock
+    counts = {status: sum(r.status == status for r in reports) for status in batch.STATUSES}
+    report.info(f"{len(reports)} spec{'' if len(reports) == 1 else 's'} in {seconds:.3f} s: "
+                f"{counts['pass']} passed, {counts['fail']} failed, {counts['error']} with "
+                f"errors, {counts['skipped']} skipped")
+    if junit is not None:
+        settings = {key: str(value) for key, value in options.items() if value is not None}
+        write_output(junit, batch.junit_report(reports, command, seconds, started, settings))
+    return batch.exit_status(reports)
 
 
 class MemorySize(click.ParamType):
@@ -222,22 +299,35 @@ def main():
 
 
 @main.command()
-@spec_options
+@functools.partial(spec_options, many=True)
 @solver_options
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a line.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object instead of a line (a batch: one a spec, JSON Lines).")
+@batch_options
 @guarded
-def check(spec, spec_format, quiet, verbose, as_json, **options):
+def check(specs, spec_format, quiet, verbose, as_json, junit, expect_from, fail_fast,
+          **options):
     """Decide whether SPEC is realizable.
 
     Prints 'realizable' (exit 0) or 'unrealizable' (exit 1).
 
+    Several SPECs (or a directory, searched for spec files) are a batch: one
+    line 'path: verdict' a spec, in the order given; exit 3 if a spec could not
+    be run, else 2 if one is bad input, else 1 if a verdict is not the expected
+    one (expect: in the spec, or --expect-from; else realizable), else 0.
+
     \b
     Example:
       gr1split check --init all specs/grid_8x8_n4.structuredslugs
+      gr1split check --junit report.xml specs/
     """
     from gr1split import solve
 
     report = Reporter(quiet, verbose)
+    if _is_batch(specs, junit, expect_from, fail_fast):
+        sys.exit(_run_batch("check", specs, spec_format, report, options, as_json=as_json,
+                            junit=junit, expect_from=expect_from, fail_fast=fail_fast))
+    (spec,) = specs
     result = _solve(solve.check, report, spec, spec_format, options)
     for note in result.notes:
         report.info(f"note: {note}")
@@ -268,14 +358,15 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
 
 
 @main.command()
-@spec_options
+@functools.partial(spec_options, many=True)
 @solver_options
 @click.option(
     "-o",
     "--output",
-    type=click.Path(dir_okay=False, allow_dash=True),
+    type=click.Path(allow_dash=True),
     default=None,
-    help="Where to write the strategy (default: standard output).",
+    help="Where to write the strategy (default: standard output); "
+    "a batch: the directory DIR/ for DIR/NAME.json or .dot.",
 )
 @click.option(
     "--format",
@@ -284,17 +375,24 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
     default=None,
     help="Output format (default: from the extension of -o, else json).",
 )
+@batch_options
 @guarded
-def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
+def synth(specs, spec_format, quiet, verbose, output, output_format, junit, expect_from,
+          fail_fast, **options):
     """Synthesize a winning strategy for SPEC as an explicit automaton.
 
     Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
     SPEC is unrealizable, exits 1 and writes nothing.
 
+    Several SPECs (or a directory, or -o DIR/ with the slash) are a batch, as
+    for check: each realizable spec's strategy goes to DIR/NAME.json (or
+    .dot), NAME the spec's file name without its extension.
+
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o strategy.json
       gr1split synth specs/grid_5x5_n2.yaml --format dot | dot -Tpng > strategy.png
+      gr1split synth specs/ -o strategies/
     """
     import time
 
@@ -303,6 +401,14 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
     from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
+    if _is_batch(specs, junit, expect_from, fail_fast, (output or "").endswith("/")):
+        if output is None or output == "-":
+            raise UsageError("synth with several specs writes one file each: give -o DIR/")
+        sys.exit(_run_batch("synth", specs, spec_format, report, options, junit=junit,
+                            expect_from=expect_from, fail_fast=fail_fast, output_dir=output,
+                            output_format=writers.format_for(None, output_format)))
+    (spec,) = specs
+    _refuse_a_directory(output)
     result = _solve(solve.synthesize, report, spec, spec_format, options)
     for note in result.check.notes:
         report.info(f"note: {note}")
@@ -319,6 +425,16 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
         f"enumerate {result.enumerate_seconds:.3f} s, "
         f"write {time.perf_counter() - started:.3f} s"
     )
+
+
+def _refuse_a_directory(output: str | None) -> None:
+    """A single spec's -o must not be a directory (click's own message, as before batches)."""
+    import os
+
+    if output is not None and os.path.isdir(output):
+        context = click.get_current_context()
+        param = next(p for p in context.command.params if p.name == "output")
+        click.Path(dir_okay=False, allow_dash=True).convert(output, param, context)
 
 
 @main.command()

@@ -13,6 +13,11 @@ FORMATS = ("yaml", "slugs")
 _EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".structuredslugs": "slugs"}
 
 
+def spec_extensions() -> list[str]:
+    """The file extensions of every spec format (what a directory search looks for)."""
+    return sorted(_EXTENSIONS)
+
+
 def format_of(path: str) -> str:
     """The spec format named by a file's extension."""
     fmt = _EXTENSIONS.get(Path(path).suffix.lower())
@@ -71,8 +76,12 @@ def parse_spec(text: str, spec_format: str, source: str = "<string>") -> Spec:
     return spec
 
 
-def load_spec(path: str | Path, spec_format: str | None = None) -> Spec:
-    """Read a spec file (``"-"``: standard input, which needs ``spec_format``)."""
+def load_spec(path: str | Path, spec_format: str | None = None,
+              stdin: bytes | None = None) -> Spec:
+    """Read a spec file (``"-"``: standard input, which needs ``spec_format``).
+
+    ``stdin`` is standard input's content when it was read already.
+    """
     path = str(path)
     if path == "-":
         if spec_format is None:
@@ -80,7 +89,8 @@ def load_spec(path: str | Path, spec_format: str | None = None) -> Spec:
                 "reading a spec from standard input needs --spec-format yaml|slugs",
                 Location("<stdin>", 1, 1),
             )
-        return parse_spec(decode(sys.stdin.buffer.read(), "<stdin>"), spec_format, "<stdin>")
+        data = sys.stdin.buffer.read() if stdin is None else stdin
+        return parse_spec(decode(data, "<stdin>"), spec_format, "<stdin>")
     fmt = spec_format or format_of(path)
     try:
         data = Path(path).read_bytes()

@@ -8,6 +8,9 @@ and a section may appear more than once. ``#`` starts a comment.
 Like slugs' own compiler, a line that is a well-formed formula in slugs'
 internal Polish notation over Boolean variables (``| ! a b'``: operators
 ``| & !``, constants ``1 0``) is read as such; every other line is infix.
+
+A comment line ``# expect: realizable`` (or ``unrealizable``) states the
+verdict the spec expects of itself (:attr:`Spec.expect`), at most once.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from gr1split.lang.formula import (
     integer,
     parse,
 )
-from gr1split.lang.spec import Spec, Variable, build_spec, make_variable
+from gr1split.lang.spec import Spec, Variable, build_spec, expected_verdict, make_variable
 
 _SECTIONS = {
     "[INPUT]": "env",
@@ -44,16 +47,26 @@ _RANGE = re.compile(r"^\s*(-?[0-9]+)\s*\.\.\.\s*(-?[0-9]+)\s*$")
 # Line breaks as editors and YAML count them (str.splitlines would also break at
 # form feeds and other separators, numbering lines unlike an editor).
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
+# A comment line that states the expected verdict: "# expect: unrealizable".
+_EXPECT = re.compile(r"^\s*#\s*expect\s*:\s*")
 
 
 def read_slugs(text: str, source: str) -> Spec:
     """Parse structured slugs text; ``source`` names the file in messages."""
     lines: dict[str, list[tuple[str, Location]]] = {key: [] for key in _SECTIONS.values()}
     current = None
+    expect: tuple[str, Location] | None = None
     for number, raw in enumerate(_LINE_BREAK.split(text), start=1):
         content = raw.split("#", 1)[0]
         stripped = content.strip()
         if not stripped:
+            declared = _EXPECT.match(raw)
+            if declared:
+                where = Location(source, number, declared.end() + 1)
+                if expect is not None:
+                    raise SpecError(f"a second expect line (the first is at {expect[1]})",
+                                    where, raw)
+                expect = (expected_verdict(raw[declared.end():].rstrip(), where, raw), where)
             continue
         where = Location(source, number, len(content) - len(content.lstrip()) + 1)
         if _HEADER.match(stripped):
@@ -102,7 +115,9 @@ def read_slugs(text: str, source: str) -> Spec:
             warnings.extend(found)
             formulas.append(formula)
         sections[section] = formulas
-    return build_spec(source, variables, sections, warnings)
+    spec = build_spec(source, variables, sections, warnings)
+    spec.expect = expect[0] if expect else None
+    return spec
 
 
 def _declaration(line: str, owner: str, where: Location,

@@ -19,9 +19,16 @@ import yaml
 
 from gr1split.errors import Location, SpecError, SpecWarning
 from gr1split.lang.formula import Formula, Locator, integer, parse
-from gr1split.lang.spec import SECTIONS, Spec, Variable, build_spec, make_variable
+from gr1split.lang.spec import (
+    SECTIONS,
+    Spec,
+    Variable,
+    build_spec,
+    expected_verdict,
+    make_variable,
+)
 
-_KNOWN_KEYS = ("env_vars", "sys_vars") + SECTIONS
+_KNOWN_KEYS = ("env_vars", "sys_vars") + SECTIONS + ("expect",)
 _RANGE = re.compile(r"^\s*(-?[0-9]+)\s*\.\.\s*(-?[0-9]+)\s*$")
 _INTEGER = re.compile(r"^\s*-?[0-9]+\s*$")
 # Line breaks as an editor counts them. PyYAML also breaks lines at U+0085,
@@ -98,7 +105,10 @@ def read_yaml(text: str, source: str) -> Spec:
     sections = {
         name: reader.formulas(mapping[name][1], name) for name in SECTIONS if name in mapping
     }
-    return build_spec(source, variables, sections, reader.warnings)
+    spec = build_spec(source, variables, sections, reader.warnings)
+    if "expect" in mapping:
+        spec.expect = reader.expect(mapping["expect"][1])
+    return spec
 
 
 class _Trap(Exception):
@@ -290,6 +300,13 @@ class _Reader:
             self.where(node),
             self.line(node),
         )
+
+    def expect(self, node: yaml.Node) -> str:
+        """The value of ``expect:``: a verdict the spec expects of itself."""
+        if isinstance(node, yaml.ScalarNode):
+            return expected_verdict(node.value, self.where(node), self.line(node))
+        found = "a list" if isinstance(node, yaml.SequenceNode) else "a mapping"
+        return expected_verdict(None, self.where(node), self.line(node), found)
 
     def formulas(self, node: yaml.Node, section: str) -> list[Formula]:
         """A section: one formula, a list of formulas, or empty."""

@@ -27,6 +27,8 @@ from gr1split.lang.formula import (
 )
 
 SECTIONS = ("env_init", "sys_init", "env_safety", "sys_safety", "env_prog", "sys_prog")
+# What a spec may say it expects of itself (YAML ``expect:``, slugs ``# expect:``).
+VERDICTS = ("realizable", "unrealizable")
 
 # Largest number of bits one integer variable may take.
 MAX_BITS = 32
@@ -71,6 +73,7 @@ class Spec:
     warnings: list[SpecWarning] = field(default_factory=list)
     text: str = ""  # the spec as read, and its format: what a remote worker re-reads
     format: str = ""
+    expect: str | None = None  # the verdict the spec says it expects (one of VERDICTS)
 
     @property
     def variables(self) -> dict[str, Variable]:
@@ -92,6 +95,19 @@ _READS = {
     "env_prog": ({"env", "sys"}, {"env", "sys"}),
     "sys_prog": ({"env", "sys"}, {"env", "sys"}),
 }
+
+
+def expected_verdict(value: str | None, where: Location, text: str | None = None,
+                     found: str | None = None) -> str:
+    """Check the value of an ``expect`` declaration: one of :data:`VERDICTS`.
+
+    ``found`` says what was written when it is not a plain value (None: the value).
+    """
+    if value not in VERDICTS:
+        raise SpecError(
+            f"expect must be {' or '.join(VERDICTS)}, not {found or repr(value)}", where, text
+        )
+    return value
 
 
 def make_variable(name: str, owner: str, lo: int | None, hi: int | None,

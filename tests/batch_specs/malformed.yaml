@@ -1,0 +1,3 @@
+env_vars: {x: bool}
+sys_vars: {y: bool}
+sys_prog: ["y & zz"]
