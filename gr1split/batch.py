@@ -45,7 +45,7 @@ class Entry:
 
     path: str  # as the reports name it ("<stdin>" for standard input)
     spec_format: str | None  # None: from the extension
-    name: str  # the strategy file's name without extension, e.g. "sub/grid"
+    name: str  # its name below the folder searched (a file given: its file name)
     stdin: bytes | None = None  # standard input's content, read before any worker starts
 
     @property
@@ -74,10 +74,9 @@ def collect(arguments: list[str], spec_format: str | None) -> list[Entry]:
                 raise UsageError(f"no spec file ({', '.join(spec_extensions())}) "
                                  f"under the directory {argument}")
             for relative in found:
-                entries.append(Entry(os.path.join(argument, *relative), None,
-                                     "/".join(relative)[: -len(Path(relative[-1]).suffix)]))
+                entries.append(Entry(os.path.join(argument, *relative), None, "/".join(relative)))
         else:
-            entries.append(Entry(argument, spec_format, Path(argument).stem))
+            entries.append(Entry(argument, spec_format, Path(argument).name))
     return entries
 
 
@@ -259,12 +258,12 @@ class Report:
 
 
 def run(entries: list[Entry], job: Job, jobs: int, expectations: dict[str, str] | None = None,
-        fail_fast: bool = False, output_dir: str | None = None,
+        fail_fast: bool = False, targets: list[str] | None = None,
         progress=None) -> Iterator[Report]:
     """Solve every entry; yield the reports in the entries' order as soon as each is known.
 
-    ``expectations`` are a manifest's (:func:`read_manifest`), ``output_dir``
-    where synth writes each strategy, ``progress`` a sink of
+    ``expectations`` are a manifest's (:func:`read_manifest`), ``targets``
+    where synth writes each strategy (:func:`strategy_files`), ``progress`` a sink of
     :mod:`gr1split.run.progress` (``started``, ``game``, ``finished``).
     """
     from gr1split.run.progress import NoBatchProgress
@@ -290,8 +289,8 @@ def run(entries: list[Entry], job: Job, jobs: int, expectations: dict[str, str] 
                                 error={"kind": "run", "message": done.failure})
             else:
                 report = _judge(entry, done.value, expectations or {})
-                if output_dir is not None and done.value.strategy is not None:
-                    _write_strategy(report, output_dir, job.output_format)
+                if targets is not None and done.value.strategy is not None:
+                    _write_strategy(report, targets[done.index])
             reports[done.index] = report
             progress.finished(done.index, report.failed)
             while shown < len(entries) and reports[shown] is not None:
@@ -329,11 +328,10 @@ def _judge(entry: Entry, outcome: Outcome, expectations: dict[str, str]) -> Repo
     return Report(entry, status, outcome.seconds, expected, outcome)
 
 
-def _write_strategy(report: Report, output_dir: str, fmt: str) -> None:
-    """Write a spec's strategy as ``DIR/NAME.FORMAT``; a failure makes the spec a run error."""
+def _write_strategy(report: Report, target: str) -> None:
+    """Write a spec's strategy to ``target``; a failure makes the spec a run error."""
     from gr1split.outfile import OutputError, write_output
 
-    target = os.path.join(output_dir, f"{report.entry.name}.{fmt}")
     try:
         os.makedirs(os.path.dirname(target), exist_ok=True)
         write_output(target, report.outcome.strategy)
@@ -357,15 +355,26 @@ def make_output_dir(output_dir: str) -> None:
         raise OutputError(f"cannot make the directory {output_dir}: {exc.strerror}") from None
 
 
-def check_strategy_names(entries: list[Entry], output_dir: str, fmt: str) -> None:
-    """Refuse a batch in which two specs would write the same strategy file."""
+def strategy_files(entries: list[Entry], output_dir: str, fmt: str) -> list[str]:
+    """Where synth writes each spec's strategy: ``DIR/NAME.FORMAT``.
+
+    NAME is the spec's name without its extension (with the folders below a
+    directory searched), or with it when two specs share the stem
+    (``grid.yaml.json`` beside ``grid.structuredslugs.json``). Two specs that
+    would still write one file (the same file given twice) are a usage error.
+    """
+    stems = [os.path.splitext(entry.name)[0] for entry in entries]
     owners: dict[str, str] = {}
-    for entry in entries:
-        target = os.path.join(output_dir, f"{entry.name}.{fmt}")
+    targets = []
+    for entry, stem in zip(entries, stems):
+        name = stem if stems.count(stem) == 1 else entry.name
+        target = os.path.join(output_dir, f"{name}.{fmt}")
         if target in owners:
             raise UsageError(f"{owners[target]} and {entry.path} would both write {target}: "
                              "give them different names, or run them apart")
         owners[target] = entry.path
+        targets.append(target)
+    return targets
 
 
 def exit_status(reports: list[Report]) -> int:

@@ -132,12 +132,12 @@ def batch_options(command):
 
 
 def _is_batch(specs: tuple[str, ...], junit, expect_from, fail_fast,
-              output_dir: bool = False) -> bool:
+              directory_output: bool = False) -> bool:
     """Whether the command runs as a batch rather than exactly as for one spec."""
     import os
 
     return (len(specs) > 1 or any(os.path.isdir(s) for s in specs) or junit is not None
-            or expect_from is not None or fail_fast or output_dir)
+            or expect_from is not None or fail_fast or directory_output)
 
 
 def _run_batch(command: str, specs, spec_format, report: Reporter, options: dict, *,
@@ -152,15 +152,16 @@ def _run_batch(command: str, specs, spec_format, report: Reporter, options: dict
 
     started, clock = time.time(), time.perf_counter()
     entries = batch.collect(list(specs), spec_format)
+    targets = None
     if output_dir is not None:
-        batch.check_strategy_names(entries, output_dir, output_format)
+        targets = batch.strategy_files(entries, output_dir, output_format)
         batch.make_output_dir(output_dir)
     expectations = batch.read_manifest(expect_from) if expect_from is not None else None
     job = batch.Job(command, options, output_format)
     jobs = options["jobs"] or default_jobs()
     reports = []
     with report.batch_progress(len(entries)) as progress:
-        for done in batch.run(entries, job, jobs, expectations, fail_fast, output_dir, progress):
+        for done in batch.run(entries, job, jobs, expectations, fail_fast, targets, progress):
             reports.append(done)
             for warning in done.outcome.warnings if done.outcome else []:
                 report.info(warning)
@@ -386,7 +387,8 @@ def synth(specs, spec_format, quiet, verbose, output, output_format, junit, expe
 
     Several SPECs (or a directory, or -o DIR/ with the slash) are a batch, as
     for check: each realizable spec's strategy goes to DIR/NAME.json (or
-    .dot), NAME the spec's file name without its extension.
+    .dot), NAME the spec's file name without its extension (with it when two
+    specs share a name).
 
     \b
     Example:

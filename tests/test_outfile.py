@@ -281,24 +281,44 @@ def test_the_sweep_finds_the_commands():
     assert ("synth", ["json", "dot"]) in output_commands()
 
 
-@pytest.mark.parametrize(("name", "formats"), output_commands())
-def test_every_writing_command_and_format_goes_through_the_writer(name, formats, run_cli,
-                                                                  tmp_path, monkeypatch):
-    assert name in WRITERS, f"add the command {name!r} to WRITERS in {__file__}"
-    opened = []
+@pytest.fixture
+def opened(monkeypatch):
+    """The paths opened by gr1split.outfile.output, in order."""
+    paths = []
     real = outfile.output
 
     def recording(path, *args, **kwargs):
-        opened.append(str(path))
+        paths.append(str(path))
         return real(path, *args, **kwargs)
 
     monkeypatch.setattr(outfile, "output", recording)
+    return paths
+
+
+@pytest.mark.parametrize(("name", "formats"), output_commands())
+def test_every_writing_command_and_format_goes_through_the_writer(name, formats, run_cli,
+                                                                  tmp_path, opened):
+    assert name in WRITERS, f"add the command {name!r} to WRITERS in {__file__}"
     for fmt in formats:
         target = tmp_path / f"out-{fmt}"
         more = ["--format", fmt] if fmt else []
         code, _, err = run_cli(name, *WRITERS[name], "-o", str(target), *more)
         assert code == 0, err
         assert opened[-1] == str(target) and target.exists(), (name, fmt)
+
+
+def test_a_batchs_files_go_through_the_writer(run_cli, tmp_path, opened):
+    """synth SPEC... -o DIR/ writes each strategy, and --junit its report, by the writer."""
+    slugs = str(SPECS / "grid_5x5_n2.structuredslugs")
+    report = tmp_path / "report.xml"
+    code, _, err = run_cli("synth", "-q", "--jobs", "1", "--junit", str(report),
+                           "-o", f"{tmp_path}/out/", SPEC, slugs)
+    assert code == 0, err
+    written = [f"{tmp_path}/out/grid_5x5_n2.yaml.json",
+               f"{tmp_path}/out/grid_5x5_n2.structuredslugs.json", str(report)]
+    assert opened == written
+    for path in written[:2]:
+        strategy_ok(Path(path).read_text())
 
 
 def test_no_module_writes_a_file_by_itself():
