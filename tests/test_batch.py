@@ -354,3 +354,41 @@ def test_slugs_expect_once():
                              "s.structuredslugs").expect == "realizable"
     with pytest.raises(SpecError, match="a second expect line"):
         loader.parse_spec(text + "# expect: realizable\n", "slugs", "s.structuredslugs")
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory) -> Path:
+    """A gridworld whose decomposed games take a second or more: a spec still running."""
+    from tests.test_reliability import gridworld, to_yaml
+
+    path = tmp_path_factory.mktemp("batch_grid") / "grid_30.yaml"
+    path.write_text(to_yaml(gridworld(30, 0.1, 6, 1)))
+    return path
+
+
+def test_a_worker_killed_from_outside_fails_its_spec_only(grid):
+    from tests.test_reliability import assert_no_orphans, run_and_strike
+
+    def kill_the_first(process, workers):
+        os.kill(workers[0], signal.SIGKILL)  # the oldest: the first grid's
+
+    code, out, err, workers = run_and_strike(
+        ["check", "-q", "--jobs", "2", str(grid), f"{SHOWN}/copy.yaml", str(grid)],
+        kill_the_first)
+    killed, copied, other = out.splitlines()
+    assert killed == (f"{grid}: error: its worker process was killed by SIGKILL "
+                      "(killed, or out of memory)")
+    assert copied == expected_line("copy.yaml")
+    assert other.startswith(f"{grid}: ") and ": error:" not in other  # ran to its verdict
+    assert code == 3 and "Traceback" not in err
+    assert_no_orphans(workers)
+
+
+def test_ctrl_c_stops_a_batch_without_orphans(grid):
+    from tests.test_reliability import assert_no_orphans, run_and_strike
+
+    code, out, err, workers = run_and_strike(
+        ["check", "--jobs", "2", str(grid), str(grid), str(grid)],
+        lambda process, workers: os.killpg(process.pid, signal.SIGINT))
+    assert code == 130 and "interrupted" in err and "Traceback" not in err
+    assert_no_orphans(workers)
