@@ -300,6 +300,8 @@ def test_one_spec_runs_as_before(run_cli):
     code, out, _ = run_cli("check", "--jobs", "1", f"{SHOWN}/unreal_expected.yaml",
                            "--junit", os.devnull)
     assert (code, out) == (0, f"{SHOWN}/unreal_expected.yaml: unrealizable\n")
+    code, out, err = run_cli("synth", f"{SHOWN}/copy.yaml", "-o", SHOWN)  # no slash: a file
+    assert (code, out) == (2, "") and "is a directory" in err
 
 
 def test_the_search_uses_the_loaders_extensions(run_cli, tmp_path, monkeypatch):
