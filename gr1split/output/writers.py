@@ -23,6 +23,8 @@ from gr1split.output.automaton import Automaton
 FORMAT_NAME = "gr1split-strategy"
 FORMAT_VERSION = 1
 OUTPUT_FORMATS = ("json", "dot", "gr1c-json", "slugs-json")
+# The file name ending of each format, for the files a batch names itself.
+SUFFIXES = {"json": "json", "dot": "dot", "gr1c-json": "gr1c.json", "slugs-json": "slugs.json"}
 
 
 def to_json(automaton: Automaton) -> str:
