@@ -35,7 +35,7 @@ COLUMNS = ["file", "forall_exists", "all", "corner"]
 INIT_MODES = {"forall-exists": "forall_exists", "all": "all"}
 VERDICTS = {"realizable": True, "unrealizable": False}
 # The input formats the corpus holds, by file extension.
-FORMATS = {".yaml": "yaml", ".structuredslugs": "slugs"}
+FORMATS = {".yaml": "yaml", ".structuredslugs": "slugs", ".spc": "gr1c", ".slugsin": "slugsin"}
 # Explicit states a corpus spec may have: the brute-force oracle stays quick.
 MAX_STATES = 200
 
@@ -61,6 +61,10 @@ CORNERS = {
     "range_enforcement": "a value just outside a declared range must not be used",
     "attractor_mix": "reaching a goal and blocking mixed input by input (DESIGN section 3)",
     "singleton": "every guarantee is a singleton: auto runs the decomposed solver",
+    "gr1c_precedence": "gr1c's operator levels: & and | on one, -> left-associative, <-> loosest",
+    "gr1c_layout": "gr1c's layout: comments, repeated sections, [lo,hi] ranges",
+    "slugsin_integers": "slugsin integer bits x@0.lo.hi, x@1 read as one integer in lo..hi",
+    "slugsin_buffers": "slugsin's $ n buffers and ? i references",
 }
 
 

@@ -1,17 +1,16 @@
 """gr1c's and slugs' own input languages, read as their tools read them.
 
 The reference is ``conformance/native/``: gr1c's and slugs' example files,
-unmodified, with the verdict their own tool gives in both init modes. The
-specs of ``tests/corpus/native/`` (with ``expected.tsv``) test the readers on a
-lone clone: each pins down one reading (gr1c's precedence, slugs' buffers and
-integer bits) by a verdict that the other reading would flip. Every realizable
-one's strategy is also checked by the independent verifier.
+unmodified, with the verdict their own tool gives in both init modes. On a
+lone clone the readers are tested by the ``.spc`` and ``.slugsin`` specs of
+``tests/corpus/`` (tests/test_corpus.py): each pins down one reading (gr1c's
+precedence, slugs' buffers and integer bits) by a verdict that the other
+reading would flip. The tests below pin down single readings directly.
 """
 
 from __future__ import annotations
 
 import itertools
-import json
 from pathlib import Path
 
 import pytest
@@ -19,12 +18,9 @@ import pytest
 import gr1split
 from gr1split.lang.formula import Binary, Bit, Const, Name, Num, Unary, evaluate
 from gr1split.lang.loader import parse_spec
-from gr1split.output.verify import verify
-from gr1split.output.writers import to_json
 from tests.conftest import CONFORMANCE
 
 NATIVE = CONFORMANCE / "native"
-CORPUS = Path(__file__).resolve().parent / "corpus" / "native"
 INITS = ("forall-exists", "all")
 
 
@@ -59,25 +55,6 @@ def test_native_table_covers_every_file():
     listed = {row[0] for row in table(NATIVE)}
     present = {f"{p.parent.name}/{p.name}" for p in NATIVE.glob("*/*") if p.suffix != ".tsv"}
     assert listed == present and len(listed) >= 29
-
-
-CORPUS_ROWS = table(CORPUS)
-
-
-@pytest.mark.parametrize(("name", "init", "expected"), CORPUS_ROWS,
-                         ids=[f"{r[0]}[{r[1]}]" for r in CORPUS_ROWS])
-def test_corpus_verdict_and_strategy(name, init, expected):
-    spec = gr1split.load_spec(CORPUS / name)
-    result = gr1split.synthesize(spec, init=init, jobs=1)
-    assert ("R" if result.check.realizable else "U") == expected
-    if result.automaton is not None:
-        assert verify(spec, json.loads(to_json(result.automaton)), init=init).ok
-
-
-def test_corpus_has_both_formats_and_both_verdicts():
-    names = {row[0] for row in CORPUS_ROWS}
-    assert {Path(n).suffix for n in names} == {".spc", ".slugsin"}
-    assert {row[2] for row in CORPUS_ROWS} == {"R", "U"}
 
 
 # ---- gr1c: the shape of what is read ---------------------------------------------

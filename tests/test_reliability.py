@@ -62,8 +62,13 @@ def alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def run_and_strike(args: list[str], strike, wait_for_workers: bool = True):
-    """Start the CLI, call ``strike(process, workers)`` once the pool runs, collect."""
+def run_and_strike(args: list[str], strike, wait_for_workers: bool = True,
+                   settle: float = 0.3):
+    """Start the CLI, call ``strike(process, workers)`` once the pool runs, collect.
+
+    ``settle``: seconds between seeing the workers and striking, so that they
+    are inside their games (a strike that needs no game under way takes 0).
+    """
     process = subprocess.Popen(
         [sys.executable, "-m", "gr1split", *args],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
@@ -73,7 +78,7 @@ def run_and_strike(args: list[str], strike, wait_for_workers: bool = True):
     while time.monotonic() < deadline and process.poll() is None:
         workers |= pool_workers(process.pid)
         if len(workers) >= 2 or not wait_for_workers:
-            time.sleep(0.3)
+            time.sleep(settle)
             workers |= pool_workers(process.pid)
             strike(process, sorted(workers))
             break
@@ -117,6 +122,7 @@ def test_ctrl_c_exits_130_without_orphans(big_grid):
         ["check", "--jobs", "2", str(big_grid)],
         # A terminal's Ctrl-C reaches the whole process group, workers included.
         lambda process, pids: os.killpg(process.pid, signal.SIGINT),
+        settle=0.0,  # the pool's games can all end within a few tenths of a second
     )
     assert code == 130 and "interrupted" in stderr and "Traceback" not in stderr
     assert_no_orphans(workers)

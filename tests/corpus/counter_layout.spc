@@ -1,4 +1,4 @@
-# An up/down counter that moves only when pushed; keywords indented, sections
+# Corner: An up/down counter that moves only when pushed; keywords indented, sections
 # out of order and repeated, formulas over several lines, comments
 # everywhere (also at the very end, with no line break after it).
     SYSGOAL: []<>c = 0   # the bottom

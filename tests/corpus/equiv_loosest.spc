@@ -1,4 +1,4 @@
-# '<->' is looser than '->': False <-> (False -> True) is False.
+# Corner: '<->' is looser than '->': False <-> (False -> True) is False.
 # Were '<->' tighter, (False <-> False) -> True would be True.
 SYS: y;
 SYSTRANS: [](False <-> False -> True);
