@@ -19,7 +19,7 @@ from gr1split.lang.write_spec import MAX_TERMS, write_spec
 from tests import randspec
 from tests.conftest import CONFORMANCE
 from tests.test_errors import assert_error_at, input_error, write
-from tests.test_native_formats import CORPUS, NATIVE
+from tests.test_native_formats import NATIVE
 
 INITS = ("forall-exists", "all")
 ROUND_TRIP = settings(max_examples=25, deadline=None,
@@ -62,8 +62,12 @@ def test_random_yaml_through_slugs_and_back(random_spec):
         v.domain for v in spec.variables.values()]
 
 
+CORPUS = Path(__file__).resolve().parent / "corpus"
+
+
 def native_files() -> list[Path]:
-    found = sorted(CORPUS.glob("*.s*"))
+    """The corpus's and the conformance suite's gr1c and slugsin files."""
+    found = sorted([*CORPUS.glob("*.spc"), *CORPUS.glob("*.slugsin")])
     if NATIVE.is_dir():
         found += sorted(p for p in NATIVE.glob("*/*") if p.suffix != ".tsv")
     return found
