@@ -280,38 +280,51 @@ def check(spec, spec_format, quiet, verbose, as_json, **options):
 @click.option(
     "--format",
     "output_format",
-    type=click.Choice(["json", "dot"]),
+    type=click.Choice(["json", "dot", "bdd", "aiger"]),
     default=None,
-    help="Output format (default: from the extension of -o, else json).",
+    help="Output format (default: from the extension of -o, .aag/.aig: aiger, else json). "
+    "bdd and aiger never enumerate the strategy.",
+)
+@click.option(
+    "--max-nodes",
+    type=click.IntRange(min=1),
+    default=1_000_000,
+    show_default=True,
+    help="json and dot: stop (exit 3) when the automaton passes this many nodes.",
 )
 @guarded
-def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
-    """Synthesize a winning strategy for SPEC as an explicit automaton.
+def synth(spec, spec_format, quiet, verbose, output, output_format, max_nodes, **options):
+    """Synthesize a winning strategy for SPEC.
 
-    Writes JSON (schema gr1split-strategy, version 1) or Graphviz DOT. When
-    SPEC is unrealizable, exits 1 and writes nothing.
+    json (schema gr1split-strategy, version 1) and dot write the explicit
+    automaton; bdd writes the strategy's BDDs in dd's JSON dump format with a
+    gr1split header; aiger writes a controller circuit (binary when -o ends
+    in .aig). When SPEC is unrealizable, exits 1 and writes nothing.
 
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o strategy.json
       gr1split synth specs/grid_5x5_n2.yaml --format dot | dot -Tpng > strategy.png
+      gr1split synth specs/grid_14x14_n6.yaml -o controller.aig
     """
     import time
 
-    from gr1split import solve
-    from gr1split.outfile import write_output
+    from gr1split.outfile import output as open_output
     from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
-    result = _solve(solve.synthesize, report, spec, spec_format, options)
-    for note in result.check.notes:
-        report.info(f"note: {note}")
-    if result.automaton is None:
-        click.echo(f"gr1split: {spec}: unrealizable, no strategy written", err=True)
-        sys.exit(1)
+    fmt = writers.format_for(output, output_format)
+    if fmt in writers.SYMBOLIC_FORMATS:
+        _synth_symbolic(report, spec, spec_format, output, fmt, options)
+        return
+    from gr1split import solve
+
+    result = _solve(functools.partial(solve.synthesize, max_nodes=max_nodes), report, spec,
+                    spec_format, options)
+    _report_synth(report, spec, result.check, result.automaton is None)
     started = time.perf_counter()
-    text = writers.render(result.automaton, writers.format_for(output, output_format))
-    write_output(output, text)
+    with open_output(output) as stream:
+        writers.write(result.automaton, fmt, stream)
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
         f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
@@ -319,6 +332,49 @@ def synth(spec, spec_format, quiet, verbose, output, output_format, **options):
         f"enumerate {result.enumerate_seconds:.3f} s, "
         f"write {time.perf_counter() - started:.3f} s"
     )
+
+
+def _report_synth(report: Reporter, spec: str, check, unrealizable: bool) -> None:
+    """The notes of a synthesis; exit 1 when there is no strategy to write."""
+    for note in check.notes:
+        report.info(f"note: {note}")
+    if unrealizable:
+        click.echo(f"gr1split: {spec}: unrealizable, no strategy written", err=True)
+        sys.exit(1)
+
+
+def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
+                    options: dict) -> None:
+    """synth --format bdd|aiger: the strategy's BDDs or its circuit, never enumerated."""
+    import time
+
+    from gr1split import solve
+    from gr1split.outfile import output as open_output
+
+    result = _solve(functools.partial(solve.synthesize_symbolic, circuit=fmt == "aiger"),
+                    report, spec, spec_format, options)
+    _report_synth(report, spec, result.check, result.strategy is None)
+    started = time.perf_counter()
+    timings = (f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
+               f"strategy {result.strategy_seconds:.3f} s")
+    if fmt == "bdd":
+        from gr1split.output.symbolic import write_symbolic
+
+        with open_output(output) as stream:
+            nodes = write_symbolic(result.strategy, stream)
+        size = f"{nodes} BDD nodes, {result.strategy.memory_values} memory values"
+    else:
+        from gr1split.output.aiger_format import write_aiger
+
+        binary = output is not None and output.lower().endswith(".aig")
+        graph = result.circuit
+        with open_output(output, binary=True) as stream:
+            write_aiger(graph, stream, binary)
+        size = (f"{len(graph.inputs)} inputs, {len(graph.latches)} latches, "
+                f"{len(graph.outputs)} outputs, {len(graph.ands)} AND gates")
+        timings += f", circuit {result.circuit_seconds:.3f} s"
+    report.info(f"{result.check.method}: {fmt} strategy with {size}; {timings}, "
+                f"write {time.perf_counter() - started:.3f} s")
 
 
 @main.command()

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from gr1split.errors import Location, RunError, SpecError
 from gr1split.game.decompose import Decomposition, detect
@@ -19,6 +20,10 @@ from gr1split.lang.spec import Spec
 from gr1split.output.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
 from gr1split.run.progress import NoProgress
 from gr1split.run.supervise import describe_failure, time_limit
+
+if TYPE_CHECKING:
+    from gr1split.output.aiger_format import AndInverterGraph
+    from gr1split.output.symbolic import SymbolicStrategy
 
 METHODS = ("auto", "monolithic", "decompose")
 INIT_MODES = ("forall-exists", "all")
@@ -128,11 +133,13 @@ class SynthResult:
     enumerate_seconds: float  # walking it into the explicit automaton
 
 
-def synthesize(spec: Spec, **options) -> SynthResult:
+def synthesize(spec: Spec, max_nodes: int | None = None, **options) -> SynthResult:
     """A winning strategy for ``spec`` as an explicit automaton (DESIGN section 4).
 
     Uses the method :func:`check` would use; the automaton is None when the
-    spec is unrealizable. Keyword options are the fields of :class:`Options`.
+    spec is unrealizable. Past ``max_nodes`` nodes (None: no limit) it raises
+    :class:`~gr1split.output.automaton.AutomatonTooLarge` (a RunError).
+    Keyword options are the fields of :class:`Options`.
     """
     settings = Options(**options)
     with _guarded_run(settings):
@@ -140,8 +147,42 @@ def synthesize(spec: Spec, **options) -> SynthResult:
         if plan is None:
             return SynthResult(result, None, strategy_seconds, 0.0)
         started = time.perf_counter()
-        automaton = enumerate_automaton(game, plan, settings.init)
+        automaton = enumerate_automaton(game, plan, settings.init, max_nodes)
         return SynthResult(result, automaton, strategy_seconds, time.perf_counter() - started)
+
+
+@dataclass
+class SymbolicResult:
+    """A verdict and, when realizable, the strategy as BDDs (and as a circuit)."""
+
+    check: CheckResult
+    strategy: SymbolicStrategy | None
+    circuit: AndInverterGraph | None  # with ``circuit=True``
+    strategy_seconds: float  # the plan and its relations
+    circuit_seconds: float
+
+
+def synthesize_symbolic(spec: Spec, circuit: bool = False, **options) -> SymbolicResult:
+    """A winning strategy for ``spec`` as relations over BDDs, never enumerated.
+
+    See :mod:`gr1split.output.symbolic`; with ``circuit`` also the AIGER
+    controller of :mod:`gr1split.output.circuit`. Keyword options are the
+    fields of :class:`Options`.
+    """
+    from gr1split.output.circuit import build_circuit
+    from gr1split.output.symbolic import build_symbolic
+
+    settings = Options(**options)
+    with _guarded_run(settings):
+        result, game, plan, strategy_seconds = _solve(spec, settings, strategy=True)
+        if plan is None:
+            return SymbolicResult(result, None, None, strategy_seconds, 0.0)
+        started = time.perf_counter()
+        strategy = build_symbolic(game, plan, settings.init, result.method)
+        built = time.perf_counter()
+        graph = build_circuit(strategy) if circuit else None
+        return SymbolicResult(result, strategy, graph, strategy_seconds + built - started,
+                              time.perf_counter() - built)
 
 
 @contextmanager

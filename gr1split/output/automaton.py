@@ -14,8 +14,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from gr1split.errors import RunError
 from gr1split.game.encode import SymbolicGame
 from gr1split.game.strategy import least_output
+
+
+class AutomatonTooLarge(RunError):
+    """The explicit automaton passed its node limit (exit status 3)."""
 
 
 @dataclass
@@ -150,8 +155,13 @@ def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
     return sorted(out, key=lambda s: s[:n_env])
 
 
-def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Automaton:
-    """The automaton of ``plan`` reachable from the initial nodes."""
+def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
+                        max_nodes: int | None = None) -> Automaton:
+    """The automaton of ``plan`` reachable from the initial nodes.
+
+    Raises :class:`AutomatonTooLarge` as soon as it would pass ``max_nodes``
+    nodes (None: no limit), before the nodes fill the memory.
+    """
     codec = StateCodec(game)
     bdd = game.bdd
     spec = game.spec
@@ -168,6 +178,11 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
             memory = (memory + 1) % len(goals)
         key = (state, memory)
         if key not in index:
+            if len(index) == max_nodes:
+                raise AutomatonTooLarge(
+                    f"the strategy automaton has more than {max_nodes} nodes (--max-nodes): "
+                    "write it symbolically with --format bdd|aiger, or raise --max-nodes"
+                )
             index[key] = len(automaton.states)
             automaton.states.append(state)
             automaton.memory.append(memory)

@@ -1,0 +1,236 @@
+"""And-inverter graphs and the AIGER format (ASCII ``.aag`` and binary ``.aig``).
+
+A literal is ``2 * variable + negated``; 0 is FALSE, 1 is TRUE. Variables
+are numbered inputs first (1 .. I), then latches (I+1 .. I+L), then AND
+gates (I+L+1 .. M) in the order they were made, each gate's operands made
+before it: the order the binary format requires, so one numbering serves both
+forms. Latches reset to 0 (AIGER 1.0: no reset field). Symbols name every
+input, latch and output; comments follow a ``c`` line.
+
+:class:`AndInverterGraph` builds a graph with structural hashing (one gate
+per pair of operands, constants folded); :func:`write_aiger` writes it
+(binary when asked); :func:`read_aiger` reads either form back, for the
+verifier. Format: Armin Biere, "The AIGER And-Inverter Graph (AIG) Format,
+Version 20071012".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import IO
+
+FALSE, TRUE = 0, 1
+
+
+@dataclass
+class AndInverterGraph:
+    """A sequential circuit: inputs, latches (next literals), outputs, AND gates."""
+
+    inputs: list[str]  # symbol names, in variable order
+    latches: list[str]
+    latch_next: list[int] = field(default_factory=list)
+    outputs: list[tuple[str, int]] = field(default_factory=list)  # (name, literal)
+    ands: list[tuple[int, int]] = field(default_factory=list)  # (rhs0, rhs1), rhs0 >= rhs1
+    comments: list[str] = field(default_factory=list)
+    _gates: dict[tuple[int, int], int] = field(default_factory=dict, repr=False)
+
+    def input_literal(self, k: int) -> int:
+        return 2 * (1 + k)
+
+    def latch_literal(self, k: int) -> int:
+        return 2 * (1 + len(self.inputs) + k)
+
+    @property
+    def max_variable(self) -> int:
+        return len(self.inputs) + len(self.latches) + len(self.ands)
+
+    def conj(self, a: int, b: int) -> int:
+        """The literal of a ∧ b, folding constants and reusing an equal gate."""
+        if a < b:
+            a, b = b, a
+        if b == FALSE or a == b ^ 1:
+            return FALSE
+        if b == TRUE or a == b:
+            return a
+        gate = self._gates.get((a, b))
+        if gate is None:
+            self.ands.append((a, b))
+            gate = self._gates[(a, b)] = 2 * self.max_variable
+        return gate
+
+    def disj(self, a: int, b: int) -> int:
+        return self.conj(a ^ 1, b ^ 1) ^ 1
+
+    def ite(self, c: int, t: int, e: int) -> int:
+        """The literal of (c ∧ t) ∨ (¬c ∧ e)."""
+        if t == e:
+            return t
+        if t == TRUE:
+            return self.disj(c, e)
+        if t == FALSE:
+            return self.conj(c ^ 1, e)
+        if e == FALSE:
+            return self.conj(c, t)
+        if e == TRUE:
+            return self.disj(c ^ 1, t)
+        return self.disj(self.conj(c, t), self.conj(c ^ 1, e))
+
+
+def write_aiger(graph: AndInverterGraph, stream: IO[bytes], binary: bool) -> None:
+    """Write ``graph`` as ``aig`` (binary) or ``aag`` (ASCII) to a byte stream."""
+    n_in, n_latch, n_out = len(graph.inputs), len(graph.latches), len(graph.outputs)
+    mode = "aig" if binary else "aag"
+    lines = [f"{mode} {graph.max_variable} {n_in} {n_latch} {n_out} {len(graph.ands)}"]
+    if not binary:
+        lines += [str(graph.input_literal(k)) for k in range(n_in)]
+    for k, nxt in enumerate(graph.latch_next):
+        lines.append(str(nxt) if binary else f"{graph.latch_literal(k)} {nxt}")
+    lines += [str(lit) for _, lit in graph.outputs]
+    stream.write(("\n".join(lines) + "\n").encode("ascii"))
+    first_gate = n_in + n_latch + 1
+    chunk: list[bytes] = []
+    for k, (a, b) in enumerate(graph.ands):
+        lhs = 2 * (first_gate + k)
+        if binary:
+            chunk.append(_varint(lhs - a) + _varint(a - b))
+        else:
+            chunk.append(f"{lhs} {a} {b}\n".encode("ascii"))
+        if len(chunk) >= 65536:
+            stream.write(b"".join(chunk))
+            chunk.clear()
+    stream.write(b"".join(chunk))
+    symbols = [f"i{k} {name}" for k, name in enumerate(graph.inputs)]
+    symbols += [f"l{k} {name}" for k, name in enumerate(graph.latches)]
+    symbols += [f"o{k} {name}" for k, (name, _) in enumerate(graph.outputs)]
+    tail = "\n".join(symbols) + "\n"
+    if graph.comments:
+        tail += "c\n" + "\n".join(graph.comments) + "\n"
+    stream.write(tail.encode("utf-8"))
+
+
+def _varint(value: int) -> bytes:
+    """AIGER's delta code: 7 bits a byte, least significant first, high bit = more."""
+    out = bytearray()
+    while value >= 0x80:
+        out.append(value & 0x7F | 0x80)
+        value >>= 7
+    out.append(value)
+    return bytes(out)
+
+
+class AigerError(ValueError):
+    """A file that is not a well-formed AIGER circuit (the message says where)."""
+
+
+@dataclass
+class Circuit:
+    """A circuit as read: gate definitions by variable, names by position."""
+
+    inputs: list[int]  # literals
+    latches: list[tuple[int, int, int]]  # (literal, next literal, reset value 0/1)
+    outputs: list[int]
+    ands: list[tuple[int, int, int]]  # (lhs, rhs0, rhs1), in file order
+    input_names: list[str | None]
+    latch_names: list[str | None]
+    output_names: list[str | None]
+    comments: list[str]
+
+
+def read_aiger(data: bytes) -> Circuit:
+    """Parse an ``aag`` or ``aig`` file (the whole file's bytes)."""
+    position = 0
+
+    def line() -> str:
+        nonlocal position
+        end = data.find(b"\n", position)
+        if end < 0:
+            raise AigerError(f"unexpected end of file at byte {position}")
+        text = data[position:end].decode("ascii", errors="replace")
+        position = end + 1
+        return text
+
+    def numbers(text: str, count: tuple[int, ...], what: str) -> list[int]:
+        try:
+            values = [int(t) for t in text.split()]
+        except ValueError:
+            values = []
+        if len(values) not in count or any(v < 0 for v in values):
+            raise AigerError(f"bad {what} line: {text!r}")
+        return values
+
+    head = line().split()
+    if len(head) != 6 or head[0] not in ("aag", "aig") or not all(t.isdigit() for t in head[1:]):
+        raise AigerError("the first line is not an AIGER header 'aag|aig M I L O A'")
+    binary = head[0] == "aig"
+    m, n_in, n_latch, n_out, n_and = map(int, head[1:])
+    if binary:
+        inputs = [2 * (k + 1) for k in range(n_in)]
+    else:
+        inputs = [numbers(line(), (1,), "input")[0] for _ in range(n_in)]
+    latches = []
+    for k in range(n_latch):
+        values = numbers(line(), (1, 2) if binary else (2, 3), "latch")
+        if binary:
+            values = [2 * (n_in + k + 1), *values]
+        reset = values[2] if len(values) == 3 else 0
+        if reset not in (0, 1):
+            raise AigerError(f"latch {k} has a reset value other than 0 or 1 ({reset})")
+        latches.append((values[0], values[1], reset))
+    outputs = [numbers(line(), (1,), "output")[0] for _ in range(n_out)]
+    ands = []
+    if binary:
+        lhs = 2 * (n_in + n_latch)
+        for _ in range(n_and):
+            lhs += 2
+            delta0, position = _read_varint(data, position)
+            delta1, position = _read_varint(data, position)
+            rhs0 = lhs - delta0
+            ands.append((lhs, rhs0, rhs0 - delta1))
+    else:
+        for _ in range(n_and):
+            ands.append(tuple(numbers(line(), (3,), "AND gate")))
+    names = {"i": [None] * n_in, "l": [None] * n_latch, "o": [None] * n_out}
+    comments: list[str] = []
+    rest = data[position:].decode("utf-8", errors="replace").splitlines()
+    for k, text in enumerate(rest):
+        if text == "c":
+            comments = rest[k + 1:]
+            break
+        kind, _, name = text.partition(" ")
+        table = names.get(kind[:1])
+        if table is None or not kind[1:].isdigit() or int(kind[1:]) >= len(table):
+            raise AigerError(f"bad symbol line: {text!r}")
+        table[int(kind[1:])] = name
+    circuit = Circuit(inputs, latches, outputs, ands, names["i"], names["l"], names["o"],
+                      comments)
+    _check_literals(circuit, m)
+    return circuit
+
+
+def _read_varint(data: bytes, position: int) -> tuple[int, int]:
+    value = shift = 0
+    while True:
+        if position >= len(data):
+            raise AigerError("the binary AND gates end early")
+        byte = data[position]
+        position += 1
+        value |= (byte & 0x7F) << shift
+        if not byte & 0x80:
+            return value, position
+        shift += 7
+
+
+def _check_literals(circuit: Circuit, m: int) -> None:
+    """Every variable defined once, within M; every literal used is defined."""
+    defined: set[int] = set()
+    for lit in [*circuit.inputs, *(lt for lt, _, _ in circuit.latches),
+                *(lhs for lhs, _, _ in circuit.ands)]:
+        var = lit >> 1
+        if lit & 1 or var == 0 or var > m or var in defined:
+            raise AigerError(f"literal {lit} cannot be defined here (M = {m})")
+        defined.add(var)
+    used = [*(n for _, n, _ in circuit.latches), *circuit.outputs,
+            *(r for _, a, b in circuit.ands for r in (a, b))]
+    for lit in used:
+        if lit >> 1 and lit >> 1 not in defined:
+            raise AigerError(f"literal {lit} is used but never defined")

@@ -1,0 +1,108 @@
+"""The strategy as a controller circuit, as SYNTCOMP takes one (AIGER).
+
+The circuit's inputs are the environment's bits, its outputs the system's
+bits, and its latches hold the last state (every bit of s), the goal memory
+and one more latch, ``initialised``. Every step reads the input x' and
+answers, in the same step (Mealy), the output y'. AIGER latches start at 0,
+so the first step is told apart by ``initialised`` = 0:
+
+- first step: the input is the initial input x0; the output is the initial
+  answer y0 of the symbolic strategy's ``initial`` relation (for each x0 the
+  least y0 it allows, value order), and the memory latches take the initial
+  memory of (x0, y0);
+- later steps: the output is ``strategy(s, m, x')``, the memory latches take
+  ``memory_update(s, m, x', y')``;
+- in both, the state latches take (x', y') and ``initialised`` takes 1.
+
+Each function is a BDD read as a multiplexer tree: a BDD node on bit v with
+children h, l is ITE(v, h, l), at most three AND gates, and the graph's
+structural hashing shares equal gates across all functions. A BDD variable
+becomes a literal: a current state or memory bit its latch, a next input bit
+its input, a next output bit the output already built.
+"""
+
+from __future__ import annotations
+
+from gr1split.game.strategy import least_output
+from gr1split.output.aiger_format import FALSE, TRUE, AndInverterGraph
+from gr1split.output.symbolic import SymbolicStrategy, header
+
+INITIALISED = "initialised"
+
+
+def state_latch(bit: str) -> str:
+    """The latch that holds state bit ``bit``."""
+    return f"state:{bit}"
+
+
+def memory_latch(k: int) -> str:
+    """The latch that holds memory bit k (least significant first)."""
+    return f"memory@{k}"
+
+
+def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
+    """The controller circuit of the module doc."""
+    game = strategy.game
+    bdd = game.bdd
+    latch_bits = [*game.state_bits, *strategy.memory_bits]
+    graph = AndInverterGraph(
+        inputs=list(game.env_bits),
+        latches=[*map(state_latch, game.state_bits),
+                 *map(memory_latch, range(len(strategy.memory_bits))), INITIALISED],
+    )
+    literal = {b + "'": graph.input_literal(k) for k, b in enumerate(game.env_bits)}
+    literal.update({b: graph.latch_literal(k) for k, b in enumerate(latch_bits)})
+    initialised = graph.latch_literal(len(latch_bits))
+    built: dict[int, int] = {}
+
+    def convert(u) -> int:
+        """The literal of BDD ``u`` under ``literal``."""
+        if u == bdd.true:
+            return TRUE
+        if u == bdd.false:
+            return FALSE
+        negated = bool(u.negated)
+        regular = ~u if negated else u
+        key = int(regular)
+        lit = built.get(key)
+        if lit is None:
+            lit = graph.ite(literal[regular.var], convert(regular.high), convert(regular.low))
+            built[key] = lit
+        return lit ^ int(negated)
+
+    # The initial answer and memory, read on the next bits: on the first step
+    # the input pins carry x0 and the output pins y0.
+    initial_state = least_output(game, bdd.exist(strategy.memory_bits, strategy.initial),
+                                 game.sys_bits_msb_first)
+    initial = initial_state & strategy.initial
+    first = game.prime(initial_state)
+    outputs = []
+    for bit in game.sys_bits:
+        later = convert(bdd.exist(game.sys_next, strategy.strategy & bdd.var(bit + "'")))
+        start = convert(bdd.exist(game.sys_next, first & bdd.var(bit + "'")))
+        outputs.append(graph.ite(initialised, later, start))
+    for bit, lit in zip(game.sys_bits, outputs):
+        literal[bit + "'"] = lit
+        graph.outputs.append((bit, lit))
+    memory_next = []
+    for bit in strategy.memory_bits:
+        later = bdd.exist(strategy.memory_next, strategy.memory_update & bdd.var(bit + "'"))
+        start = game.prime(bdd.exist(strategy.memory_bits, initial & bdd.var(bit)))
+        memory_next.append(graph.ite(initialised, convert(later), convert(start)))
+    graph.latch_next = [
+        *(literal[b + "'"] for b in game.state_bits),
+        *memory_next,
+        TRUE,
+    ]
+    info = header(strategy)
+    graph.comments = [
+        f"{info['format']} version {info['version']}: a controller written by gr1split",
+        f"spec {info['spec']['source']} sha256 {info['spec']['sha256']}",
+        f"init {strategy.init}, method {strategy.method}, "
+        f"memory values {strategy.memory_values}",
+        "inputs: environment bits; outputs: system bits (an integer x in lo..hi is "
+        "x - lo in bits x@0.. least significant first)",
+        "latches: state:BIT the last state, memory@K the goal memory, "
+        "initialised 0 on the first step only",
+    ]
+    return graph
