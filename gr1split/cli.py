@@ -379,28 +379,56 @@ def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
 
 @main.command()
 @spec_options
-@click.argument("strategy", metavar="STRATEGY.json", type=click.Path(dir_okay=False))
+@click.argument("strategy", metavar="STRATEGY", type=click.Path(dir_okay=False))
 @init_option
+@click.option(
+    "--bdd",
+    type=click.Choice(["cudd", "autoref"]),
+    default=None,
+    help="BDD backend of the symbolic check (default: cudd, falling back to autoref).",
+)
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
-def verify(spec, spec_format, strategy, init, quiet):
-    """Check STRATEGY.json against SPEC on the explicit automaton.
+def verify(spec, spec_format, strategy, init, bdd, quiet):
+    """Check STRATEGY (json, symbolic json, .aag or .aig) against SPEC.
 
-    Checks that every initial input has an initial node, that every node
-    answers every legal input, that every edge obeys the system's safety and
-    the domains, and that no fair cycle misses a guarantee. Exit 0 when all
-    hold, 1 with the first violation when not. Uses no fixpoint of the solver.
+    An explicit automaton (synth --format json) is checked node by node:
+    every initial input has an initial node, every node answers every legal
+    input, every edge obeys the system's safety and the domains, and no fair
+    cycle misses a guarantee. A symbolic strategy (--format bdd) or a circuit
+    (--format aiger) is checked on BDDs, the closed loop of spec and strategy
+    with a fair-cycle fixpoint, never enumerated. Exit 0 when all hold, 1
+    with the first violation (and the run to it) when not. Uses no fixpoint
+    of the solver.
 
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o s.json
       gr1split verify specs/grid_5x5_n2.yaml s.json
+      gr1split synth specs/grid_5x5_n2.yaml -o s.aig
+      gr1split verify specs/grid_5x5_n2.yaml s.aig
     """
     from gr1split.lang import loader
-    from gr1split.output import verify as verifier
+    from gr1split.output import symbolic_verify
 
     report = Reporter(quiet, False)
     parsed = loader.load_spec(spec, spec_format)
+    if symbolic_verify.is_symbolic_strategy(strategy):
+        controller = symbolic_verify.load_controller(strategy, parsed, bdd)
+        for note in controller.notes:
+            report.info(f"note: {note}")
+        verdict = symbolic_verify.verify_symbolic(controller, init)
+        if verdict.ok:
+            click.echo("ok")
+            report.info(f"{strategy}: the strategy is correct for {spec} "
+                        f"({verdict.reachable} reachable states with their memory)")
+            sys.exit(0)
+        click.echo(f"violation: {verdict.problem}")
+        for k, state in enumerate(verdict.run):
+            click.echo(f"  step {k}: {state}")
+        sys.exit(1)
+    from gr1split.output import verify as verifier
+
     data = verifier.load_strategy(strategy, parsed)
     verdict = verifier.verify(parsed, data, init=init, source=strategy)
     if verdict.ok:

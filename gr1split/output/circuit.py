@@ -53,10 +53,15 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     literal = {b + "'": graph.input_literal(k) for k, b in enumerate(game.env_bits)}
     literal.update({b: graph.latch_literal(k) for k, b in enumerate(latch_bits)})
     initialised = graph.latch_literal(len(latch_bits))
-    built: dict[int, int] = {}
+    built: dict[int, int] = {}  # BDD node (by its id) -> literal
+    alive = []  # every converted BDD stays referenced: a freed node's id could be reused
 
     def convert(u) -> int:
         """The literal of BDD ``u`` under ``literal``."""
+        alive.append(u)
+        return _literal(u)
+
+    def _literal(u) -> int:
         if u == bdd.true:
             return TRUE
         if u == bdd.false:
@@ -66,7 +71,7 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
         key = int(regular)
         lit = built.get(key)
         if lit is None:
-            lit = graph.ite(literal[regular.var], convert(regular.high), convert(regular.low))
+            lit = graph.ite(literal[regular.var], _literal(regular.high), _literal(regular.low))
             built[key] = lit
         return lit ^ int(negated)
 

@@ -1,0 +1,416 @@
+"""Symbolic verification of a strategy file or a controller circuit, never enumerated.
+
+It shares no code with the solver: it uses the spec's encoding
+(:mod:`gr1split.game.encode`, the spec and not the solver, and the manager of
+:mod:`gr1split.game.bdd`), but nothing of ``fixpoints``, ``decompose`` or
+``strategy``, and none of the writers' objects: it reads the file.
+
+**A controller** has bits of its own c (the file's memory bits, or one fresh
+variable per latch of a circuit) and two relations:
+
+- ``initial(s, c)``: the states it may start in, with its bits;
+- ``step(s, c, x', y', c')``: at state s with bits c, on input x', it
+  answers y' and moves its bits to c'.
+
+A symbolic strategy file (:mod:`gr1split.output.symbolic`) gives
+``initial`` and ``step = strategy ∧ memory_update``. A circuit (AIGER, read
+by its symbol table: inputs named by the environment's bits, outputs by the
+system's) gives ``step = ∧j (y'j ↔ outj(c, x')) ∧ ∧k (c'k ↔ nextk(c, x'))``
+and, from its latches' reset values c0, ``initial`` = the step from c0 on
+the initial input (the circuit chooses the first output itself).
+
+**The closed loop** of spec and controller moves from (s, c) to
+(s', c') = ((x', y'), c') when ρe(s, x') ∧ step. The checks, in order (the
+first one that fails is reported, with a run from an initial state):
+
+1. *init*: every initial state played (θe holds) satisfies θs; with
+   ``forall-exists`` every input allowed by θe has one; with ``all`` every
+   state allowed by θe ∧ θs is one (a circuit, which picks its first output,
+   is held to θs on the inputs that θs can answer at all);
+2. *inputs*: every reachable (s, c) answers every legal input;
+3. *safety*: every answer to a legal input, from a reachable (s, c), obeys ρs
+   (which holds the outputs' domains);
+4. *liveness*: no reachable (s, c) starts a fair run that misses a guarantee
+   ψj from then on. Per j, with E_j the loop's edges on which ψj fails (every
+   liveness formula is read on an edge: a state formula on its source), the
+   states that start such a run are the Emerson-Lei fixpoint
+
+       F_j = νZ. R ∧ ⋀i μY. Z ∧ (pre(E_j ∧ φi, Z) ∨ pre(E_j, Y))
+
+   (pre(A, Q): the states with an A edge into Q; R the reachable states):
+   from each state of F_j some E_j path inside F_j takes an edge where φi
+   holds, for every i, and so on forever. F_j is empty for every j exactly
+   when every fair run meets every guarantee infinitely often.
+
+Reachability is kept in rings (the states first reached at each distance),
+so a violation comes with a shortest run to it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import reduce
+
+from gr1split.errors import Location, SpecError
+from gr1split.game.bdd import make_manager
+from gr1split.game.encode import SymbolicGame, bit_count, bit_name
+from gr1split.lang.spec import Spec
+from gr1split.output.aiger_format import AigerError, read_aiger
+
+SYMBOLIC_FORMAT = "gr1split-symbolic-strategy"
+SYMBOLIC_VERSION = 1
+LATCH_PREFIX = "@latch@"
+
+
+@dataclass
+class Controller:
+    """The relations of the module doc, in ``game``'s manager."""
+
+    game: SymbolicGame
+    bits: list[str]  # the controller's own current bits; next copies end in "'"
+    initial: object
+    step: object
+    chooses_output: bool  # a circuit: it picks the first output itself
+    shown: list[tuple[str, list[str]]]  # (name, bits LSB first) to show of c
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class SymbolicVerdict:
+    """``ok``, or the check that ``failed``, the ``problem`` and the ``run`` to it."""
+
+    ok: bool
+    failed: str | None
+    problem: str | None
+    run: list[str]  # the states of the counterexample, from an initial one
+    reachable: int  # (state, controller bits) pairs reachable
+
+
+def is_symbolic_strategy(path: str) -> bool:
+    """Whether ``path`` holds a circuit or a symbolic strategy (else an explicit one)."""
+    try:
+        with open(path, "rb") as stream:
+            start = stream.read(64)
+    except OSError:
+        return False
+    return start[:4] in (b"aag ", b"aig ") or start.lstrip(b"{ \r\n\t").startswith(b'"gr1split"')
+
+
+def load_controller(path: str, spec: Spec, bdd: str | None = None) -> Controller:
+    """Read a symbolic strategy or an AIGER circuit for ``spec`` (a SpecError if malformed)."""
+    where = Location(path, 1, 1)
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read()
+    except OSError as exc:
+        raise SpecError(f"cannot read the strategy: {exc.strerror}", where) from None
+    if raw[:4] in (b"aag ", b"aig "):
+        try:
+            return _circuit_controller(raw, spec, bdd, where)
+        except AigerError as exc:
+            raise SpecError(f"AIGER: {exc}", where) from None
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SpecError(f"the symbolic strategy is not JSON: {exc}", where) from None
+    return _file_controller(data, spec, bdd, where)
+
+
+# ---------------------------------------------------------------- reading files
+
+
+def _expect(condition: bool, message: str, where: Location) -> None:
+    if not condition:
+        raise SpecError(message, where)
+
+
+def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
+    """The controller of a symbolic strategy file (see gr1split.output.symbolic)."""
+    head = data.get("gr1split") if isinstance(data, dict) else None
+    _expect(isinstance(head, dict) and head.get("format") == SYMBOLIC_FORMAT,
+            f"not a {SYMBOLIC_FORMAT} file (no gr1split header)", where)
+    _expect(head.get("version") == SYMBOLIC_VERSION,
+            f"{SYMBOLIC_FORMAT} version {head.get('version')!r} is not {SYMBOLIC_VERSION}", where)
+    game = SymbolicGame(spec, make_manager(backend))
+    for owner in ("env_vars", "sys_vars"):
+        declared = {
+            name: {"domain": "bool" if v.is_bool else [v.lo, v.hi], "bits": game.bits[name]}
+            for name, v in getattr(spec, owner).items()
+        }
+        _expect(head.get(owner) == declared,
+                f"the file's {owner} (domains and bits) differ from the spec's", where)
+    memory = head.get("memory", {})
+    count, bits = memory.get("values"), memory.get("bits")
+    _expect(isinstance(count, int) and count >= 1 and bits == [
+        f"@memory@{i}" for i in range((count - 1).bit_length())
+    ], "the memory encoding of the header is not values N with bits @memory@0..", where)
+    bdd = game.bdd
+    for name in reversed(bits):
+        bdd.declare(name, name + "'")
+    known = set(bdd.vars)
+    levels = data.get("level_of_var")
+    _expect(isinstance(levels, dict) and set(levels) <= known,
+            "level_of_var names a bit that is neither the spec's nor the memory's", where)
+    name_at = {level: name for name, level in levels.items()}
+    built: dict[int, object] = {}
+
+    def edge(e):
+        if e == "T" or e == 1:
+            return bdd.true
+        if e == "F" or e == -1:
+            return bdd.false
+        _expect(isinstance(e, int) and abs(e) in built, f"edge {e!r} names no earlier node", where)
+        u = built[abs(e)]
+        return ~u if e < 0 else u
+
+    for key, entry in data.items():
+        if key in ("gr1split", "level_of_var", "roots"):
+            continue
+        _expect(key.isdigit() and int(key) >= 2 and isinstance(entry, list) and len(entry) == 3
+                and entry[0] in name_at, f"bad node {key!r}: {entry!r}", where)
+        level, low, high = entry
+        built[int(key)] = bdd.ite(bdd.var(name_at[level]), edge(high), edge(low))
+    roots = data.get("roots")
+    _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
+            "roots must name strategy, memory_update and initial", where)
+    notes = []
+    digest = head.get("spec", {}).get("sha256")
+    from gr1split.output.symbolic import spec_digest
+
+    if digest != spec_digest(spec.text):
+        notes.append("the file was written for a spec with another text (sha256 differs)")
+    strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
+    return Controller(game, list(bits), initial, strategy & update, False,
+                      [("memory", list(bits))] if bits else [], notes)
+
+
+def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
+    """A manager declaring each state bit with the latch named after it beside it."""
+    manager = make_manager(backend)
+    for variable in spec.variables.values():
+        for i in reversed(range(bit_count(variable))):
+            name = bit_name(variable, i)
+            manager.bdd.declare(name, name + "'")
+            if name in latch_of:
+                latch = f"{LATCH_PREFIX}{latch_of[name]}"
+                manager.bdd.declare(latch, latch + "'")
+    return manager
+
+
+def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Controller:
+    """The controller of an AIGER circuit: inputs and outputs matched by their symbols."""
+    circuit = read_aiger(raw)
+    latch_names = [name or f"latch {k}" for k, name in enumerate(circuit.latch_names)]
+    # A latch named state:BIT is declared beside BIT: the order only, not the meaning.
+    latch_of = {name.removeprefix("state:"): k for k, name in enumerate(latch_names)
+                if name.startswith("state:")}
+    game = SymbolicGame(spec, _circuit_order(spec, latch_of, backend))
+    bdd = game.bdd
+    latches = [f"{LATCH_PREFIX}{k}" for k in range(len(circuit.latches))]
+    for name in reversed(latches):
+        bdd.declare(name, name + "'")
+    _expect(sorted(n or "" for n in circuit.input_names) == sorted(game.env_bits),
+            f"the circuit's inputs must be named by the environment's bits {game.env_bits}",
+            where)
+    _expect(sorted(n or "" for n in circuit.output_names) == sorted(game.sys_bits),
+            f"the circuit's outputs must be named by the system's bits {game.sys_bits}", where)
+    value: dict[int, object] = {0: bdd.false}
+    for lit, name in zip(circuit.inputs, circuit.input_names):
+        value[lit >> 1] = bdd.var(name + "'")
+    for (lit, _, _), name in zip(circuit.latches, latches):
+        value[lit >> 1] = bdd.var(name)
+    gates = {lhs >> 1: (a, b) for lhs, a, b in circuit.ands}
+
+    def literal(lit: int):
+        var = lit >> 1
+        if var not in value:
+            _resolve(var, gates, value, bdd)
+        return ~value[var] if lit & 1 else value[var]
+
+    step = bdd.true
+    for lit, name in zip(circuit.outputs, circuit.output_names):
+        step &= bdd.apply("equiv", bdd.var(name + "'"), literal(lit))
+    for (_, nxt, _), name in zip(circuit.latches, latches):
+        step &= bdd.apply("equiv", bdd.var(name + "'"), literal(nxt))
+    reset = {name: bool(r) for (_, _, r), name in zip(circuit.latches, latches)}
+    first = bdd.let(reset, step) if reset else step
+    to_current = {**game.to_current, **{n + "'": n for n in latches}}
+    initial = bdd.let(to_current, first)
+    shown = [(name, [bit]) for name, bit in zip(latch_names, latches)
+             if not name.startswith("state:")]
+    return Controller(game, latches, initial, step, True, shown)
+
+
+def _resolve(var: int, gates: dict, value: dict, bdd) -> None:
+    """The BDD of AND gate ``var`` and every gate it needs, without recursion."""
+    stack = [var]
+    while stack:
+        top = stack[-1]
+        if top in value:
+            stack.pop()
+            continue
+        if top not in gates:
+            raise AigerError(f"variable {top} is used but never defined")
+        a, b = gates[top]
+        missing = [x >> 1 for x in (a, b) if x >> 1 not in value]
+        if missing:
+            if len(stack) > len(gates) + 1:
+                raise AigerError("the AND gates form a cycle")
+            stack.extend(missing)
+            continue
+        operands = [~value[x >> 1] if x & 1 else value[x >> 1] for x in (a, b)]
+        value[top] = operands[0] & operands[1]
+        stack.pop()
+
+
+# ---------------------------------------------------------------- the checks
+
+
+class _Violation(Exception):
+    def __init__(self, failed: str, problem: str, bad):
+        super().__init__(problem)
+        self.failed, self.problem, self.bad = failed, problem, bad
+
+
+class _ClosedLoop:
+    """The closed loop of the module doc and its operators."""
+
+    def __init__(self, controller: Controller):
+        game = controller.game
+        self.game, self.controller = game, controller
+        self.bdd = game.bdd
+        self.current = game.state_bits + controller.bits
+        self.next = game.env_next + game.sys_next + [b + "'" for b in controller.bits]
+        self.to_next = {**game.to_next, **{b: b + "'" for b in controller.bits}}
+        self.to_current = {v: k for k, v in self.to_next.items()}
+        self.moves = game.env_trans & controller.step
+
+    def post(self, z):
+        """The (s', c') one move of the loop leads to from Z."""
+        after = self.game.manager.and_exists(z, self.moves, self.current)
+        return self.bdd.let(self.to_current, after)
+
+    def pre(self, edges, z):
+        """pre(edges, Z): the (s, c) with an edge of ``edges`` into Z."""
+        return self.game.manager.and_exists(edges, self.bdd.let(self.to_next, z), self.next)
+
+    def rings(self, start) -> list:
+        """The states first reached at distance 0, 1, 2, ... from ``start``."""
+        rings, reached = [], self.bdd.false
+        frontier = start
+        while frontier != self.bdd.false:
+            rings.append(frontier)
+            reached |= frontier
+            frontier = self.post(frontier) & ~reached
+        return rings
+
+    def show(self, assignment: dict) -> str:
+        spec = self.game.spec
+        parts = []
+        for name, v in spec.variables.items():
+            number = sum(1 << i for i, b in enumerate(self.game.bits[name]) if assignment[b])
+            parts.append(f"{name}={'true' if number else 'false'}" if v.is_bool
+                         else f"{name}={v.lo + number}")
+        for name, bits in self.controller.shown:
+            number = sum(1 << i for i, b in enumerate(bits) if assignment[b])
+            parts.append(f"{name}={number}")
+        return ", ".join(parts)
+
+    def run_to(self, rings: list, bad) -> list[str]:
+        """A shortest run from an initial state into ``bad`` (states over current bits)."""
+        bdd = self.bdd
+        k = next((i for i, ring in enumerate(rings) if ring & bad != bdd.false), None)
+        if k is None:
+            return []
+        state = bdd.pick(rings[k] & bad, care_vars=self.current)
+        run = [state]
+        for ring in reversed(rings[:k]):
+            before = ring & self.pre(self.moves, bdd.cube(run[-1]))
+            run.append(bdd.pick(before, care_vars=self.current))
+        return [self.show(a) for a in reversed(run)]
+
+
+def verify_symbolic(controller: Controller, init: str = "forall-exists") -> SymbolicVerdict:
+    """The checks of the module doc on ``controller``'s closed loop with its spec."""
+    loop = _ClosedLoop(controller)
+    game, bdd = loop.game, loop.bdd
+    false = bdd.false
+    played = controller.initial & game.env_init
+    if controller.chooses_output and init == "all":
+        played &= bdd.exist(game.sys_bits, game.sys_init)
+    rings = [played]
+    try:
+        _initial(loop, played, init)
+        rings = loop.rings(played)
+        reached = reduce(lambda a, b: a | b, rings, false)
+        _inputs_and_safety(loop, reached)
+        _liveness(loop, reached)
+    except _Violation as v:
+        return SymbolicVerdict(False, v.failed, v.problem, loop.run_to(rings, v.bad), 0)
+    return SymbolicVerdict(True, None, None, [], int(bdd.count(reached, nvars=len(loop.current))))
+
+
+def _initial(loop: _ClosedLoop, played, init: str) -> None:
+    game, bdd = loop.game, loop.bdd
+    wrong = played & ~game.sys_init
+    if wrong != bdd.false:
+        raise _Violation("init", "an initial state violates sys_init (or a domain)", wrong)
+    own = loop.controller.bits
+    if init == "all" and not loop.controller.chooses_output:
+        missing = game.env_init & game.sys_init & ~bdd.exist(own, played)
+        what = "a state allowed by env_init and sys_init is no initial state (--init all)"
+        care = game.state_bits
+    else:
+        inputs = game.env_init
+        if init == "all":  # a circuit: the inputs θs can answer at all
+            inputs &= bdd.exist(game.sys_bits, game.sys_init)
+        missing = inputs & ~bdd.exist(game.sys_bits + own, played)
+        what = "an initial input allowed by env_init has no initial state"
+        care = game.env_bits
+    if missing != bdd.false:
+        example = bdd.pick(missing, care_vars=care)
+        shown = ", ".join(f"{k}={int(v)}" for k, v in sorted(example.items()))
+        raise _Violation("init", f"{what}: bits {shown}", bdd.false)
+
+
+def _inputs_and_safety(loop: _ClosedLoop, reached) -> None:
+    game, bdd = loop.game, loop.bdd
+    answered = bdd.exist(game.sys_next + [b + "'" for b in loop.controller.bits],
+                         loop.controller.step)
+    unanswered = reached & game.env_trans & ~answered
+    if unanswered != bdd.false:
+        raise _Violation("inputs", "a reachable state does not answer a legal input",
+                         bdd.exist(game.env_next, unanswered))
+    unsafe = reached & loop.moves & ~game.sys_trans
+    if unsafe != bdd.false:
+        raise _Violation("safety", "an answer to a legal input violates sys_safety "
+                         "(or an output's domain)", bdd.exist(loop.next, unsafe))
+
+
+def _liveness(loop: _ClosedLoop, reached) -> None:
+    game, bdd = loop.game, loop.bdd
+    edges = reached & loop.moves
+    for j, goal in enumerate(game.sys_prog):
+        missing_goal = edges & ~goal
+        z = reached
+        while True:
+            new = z
+            for assumption in game.env_prog:
+                fair_step = loop.pre(missing_goal & assumption, z)
+                y = bdd.false
+                while True:
+                    grown = z & (fair_step | loop.pre(missing_goal, y))
+                    if grown == y:
+                        break
+                    y = grown
+                new &= y
+            if new == z:
+                break
+            z = new
+        if z != bdd.false:
+            formula = game.spec.sys_prog[j].text if game.spec.sys_prog else "TRUE"
+            raise _Violation(
+                "liveness",
+                f"a reachable state starts a run that keeps every assumption but never "
+                f"again meets guarantee {j + 1} ({formula})", z)

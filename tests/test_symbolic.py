@@ -1,0 +1,459 @@
+"""Symbolic strategies, AIGER controllers and the symbolic verifier.
+
+Every symbolic strategy and circuit is checked against the explicit automaton
+of the same spec, step by step on random environment runs: the relation read
+back with dd (``bdd.load``, as README.md shows) and the circuit simulated by
+py-aiger (an independent reader and simulator of AIGER), never by
+gr1split's own reader. The symbolic verifier must accept them, and on
+hand-broken strategies it must agree with the explicit verifier
+(gr1split/output/verify.py) run on the broken strategy's automaton.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import random
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+import gr1split
+from gr1split.errors import SpecError
+from gr1split.output.aiger_format import read_aiger, write_aiger
+from gr1split.output.automaton import Automaton
+from gr1split.output.symbolic import write_symbolic
+from gr1split.output.symbolic_verify import load_controller, verify_symbolic
+from gr1split.output.verify import verify
+from gr1split.output.writers import to_json
+from gr1split.solve import synthesize, synthesize_symbolic
+from tests.conftest import CONFORMANCE, SPECS, conformance_rows
+from tests.randspec import specs
+
+aiger = pytest.importorskip("aiger", reason="py-aiger (the test extra) is not installed")
+
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[
+    HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+REALIZABLE = ([(n, i) for n, i, v in conformance_rows() if v == "realizable"]
+              if CONFORMANCE.is_dir() else [])
+needs_conformance = pytest.mark.skipif(not CONFORMANCE.is_dir(),
+                                       reason=f"the conformance specs are not at {CONFORMANCE}")
+
+
+# ------------------------------------------------------------ reading back
+
+
+def values_of(spec, assignment: dict, primed: str = "") -> tuple:
+    """The value tuple (env then sys variables) of a bit assignment, from the header's rule."""
+    out = []
+    for name, v in spec.variables.items():
+        bits = [name] if v.is_bool else [f"{name}@{i}" for i in range((v.hi - v.lo).bit_length())]
+        number = sum(1 << i for i, b in enumerate(bits) if assignment[b + primed])
+        out.append(bool(number) if v.is_bool else v.lo + number)
+    return tuple(out)
+
+
+def bits_of(spec, values: tuple, primed: str = "", only=None) -> dict:
+    out = {}
+    for (name, v), value in zip(spec.variables.items(), values):
+        if only is not None and name not in only:
+            continue
+        if v.is_bool:
+            out[name + primed] = bool(value)
+        else:
+            for i in range((v.hi - v.lo).bit_length()):
+                out[f"{name}@{i}{primed}"] = bool((value - v.lo) >> i & 1)
+    return out
+
+
+class LoadedStrategy:
+    """A symbolic strategy file read back with dd's own loader, stepped as README.md does."""
+
+    def __init__(self, path, spec, tmp_path, monkeypatch):
+        import dd.autoref
+
+        monkeypatch.chdir(tmp_path)  # dd's loader keeps a scratch folder in the working folder
+        self.spec = spec
+        self.header = json.loads(path.read_text())["gr1split"]
+        self.bdd = dd.autoref.BDD()
+        self.roots = self.bdd.load(str(path))
+        self.memory_bits = self.header["memory"]["bits"]
+
+    def memory(self, assignment: dict, primed: str = "") -> int:
+        return sum(1 << i for i, b in enumerate(self.memory_bits) if assignment[b + primed])
+
+    def memory_bits_of(self, value: int) -> dict:
+        return {b: bool(value >> i & 1) for i, b in enumerate(self.memory_bits)}
+
+    def initial(self, state: tuple) -> list[int]:
+        u = self.bdd.let(bits_of(self.spec, state), self.roots["initial"])
+        return [self.memory(a) for a in self.bdd.pick_iter(u, care_vars=self.memory_bits)]
+
+    def initial_outputs(self, inputs: tuple) -> list[tuple]:
+        env_bits = bits_of(self.spec, inputs + (0,) * 99, only=self.spec.env_vars)
+        u = self.bdd.exist(self.memory_bits, self.bdd.let(env_bits, self.roots["initial"]))
+        sys_bits = [b for v in self.header["sys_vars"].values() for b in v["bits"]]
+        return [values_of(self.spec, {**env_bits, **a})
+                for a in self.bdd.pick_iter(u, care_vars=sys_bits)]
+
+    def step(self, state: tuple, memory: int, inputs: tuple) -> tuple[tuple, int]:
+        """The answer and the next memory at (state, memory) on the next inputs."""
+        env = set(self.spec.env_vars)
+        fixed = {**bits_of(self.spec, state), **self.memory_bits_of(memory),
+                 **bits_of(self.spec, inputs + (0,) * 99, "'", only=env)}
+        answer = self.bdd.let(fixed, self.roots["strategy"])
+        picks = list(self.bdd.pick_iter(answer))
+        assert len(picks) == 1, "the output must be determined"
+        after = {**fixed, **picks[0]}
+        update = self.bdd.let(after, self.roots["memory_update"])
+        memories = list(self.bdd.pick_iter(update,
+                                            care_vars=[b + "'" for b in self.memory_bits]))
+        assert len(memories) == 1, "the memory update must be determined"
+        return values_of(self.spec, after, "'"), self.memory(memories[0], "'")
+
+
+def random_runs(automaton: Automaton, rng: random.Random, runs: int = 4, steps: int = 12):
+    """Random walks of the automaton: lists of node ids from an initial node."""
+    for _ in range(runs):
+        if not automaton.initial:
+            return
+        node = rng.choice(automaton.initial)
+        walk = [node]
+        for _ in range(steps):
+            if not automaton.next[node]:
+                break
+            node = rng.choice(automaton.next[node])
+            walk.append(node)
+        yield walk
+
+
+def check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng):
+    loaded = LoadedStrategy(path, spec, tmp_path, monkeypatch)
+    n_env = len(spec.env_vars)
+    for walk in random_runs(automaton, rng):
+        first = walk[0]
+        state, memory = automaton.states[first], automaton.memory[first]
+        assert loaded.initial(state) == [memory]
+        if init == "forall-exists":
+            assert loaded.initial_outputs(state[:n_env]) == [state]
+        for node in walk[1:]:
+            expected = automaton.states[node]
+            state, memory = loaded.step(state, memory, expected[:n_env])
+            assert (state, memory) == (expected, automaton.memory[node])
+    loaded.roots.clear()
+
+
+def check_circuit_matches(spec, init, automaton, text: bytes, rng):
+    circuit = aiger.parse(text)
+    env_names = set(spec.env_vars)
+    n_env = len(spec.env_vars)
+    initial_by_state = {automaton.states[u]: u for u in automaton.initial}
+    for walk in random_runs(automaton, rng):
+        simulator = circuit.simulator()
+        next(simulator)
+        inputs = automaton.states[walk[0]][:n_env]
+        outputs, _ = simulator.send(bits_of(spec, inputs + (0,) * 99, only=env_names))
+        state = values_of(spec, {**outputs, **bits_of(spec, inputs + (0,) * 99, only=env_names)})
+        # The circuit picks its first output: the automaton's initial node for the input
+        # (forall-exists), or one of the initial nodes (all).
+        assert state in initial_by_state
+        node = initial_by_state[state]
+        if init == "forall-exists":
+            assert node == walk[0]
+        for _ in walk[1:]:
+            if not automaton.next[node]:
+                break
+            node = rng.choice(automaton.next[node])
+            inputs = automaton.states[node][:n_env]
+            outputs, _ = simulator.send(bits_of(spec, inputs + (0,) * 99, only=env_names))
+            state = values_of(spec, {**outputs,
+                                     **bits_of(spec, inputs + (0,) * 99, only=env_names)})
+            assert state == automaton.states[node]
+
+
+def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", seed=0):
+    """Both forms of the symbolic strategy against the automaton; both verify."""
+    rng = random.Random(seed)
+    explicit = synthesize(spec, method=method, init=init, jobs=1)
+    symbolic = synthesize_symbolic(spec, circuit=True, method=method, init=init, jobs=1)
+    assert (explicit.automaton is None) == (symbolic.strategy is None)
+    if explicit.automaton is None:
+        return
+    automaton = explicit.automaton
+    path = tmp_path / "s.json"
+    with path.open("w") as stream:
+        write_symbolic(symbolic.strategy, stream)
+    check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng)
+    verdict = verify_symbolic(load_controller(str(path), spec), init)
+    assert verdict.ok, (verdict.problem, verdict.run)
+    assert verdict.reachable == len(automaton.states)
+    for binary in (False, True):
+        buffer = io.BytesIO()
+        write_aiger(symbolic.circuit, buffer, binary)
+        check_circuit_matches(spec, init, automaton, buffer.getvalue(), rng)
+        circuit_path = tmp_path / ("c.aig" if binary else "c.aag")
+        circuit_path.write_bytes(buffer.getvalue())
+        verdict = verify_symbolic(load_controller(str(circuit_path), spec), init)
+        assert verdict.ok, (verdict.problem, verdict.run)
+        if init == "forall-exists":
+            assert verdict.reachable == len(automaton.states)
+
+
+@needs_conformance
+@pytest.mark.parametrize(("name", "init"), REALIZABLE, ids=[f"{n}[{i}]" for n, i in REALIZABLE])
+def test_conformance_symbolic_strategies(name, init, tmp_path, monkeypatch):
+    symbolic_matches_explicit(gr1split.load_spec(CONFORMANCE / name), init, tmp_path,
+                              monkeypatch)
+
+
+@pytest.mark.parametrize("method", ["monolithic", "decompose"])
+def test_bundled_symbolic_strategy(method, tmp_path, monkeypatch):
+    symbolic_matches_explicit(gr1split.load_spec(SPECS / "grid_5x5_n2.yaml"), "forall-exists",
+                              tmp_path, monkeypatch, method)
+
+
+@SETTINGS
+@given(specs(), st.sampled_from(["forall-exists", "all"]), st.integers(0, 9))
+def test_random_symbolic_strategies(tmp_path_factory, random_spec, init, seed):
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    with pytest.MonkeyPatch.context() as patch:
+        symbolic_matches_explicit(spec, init, tmp_path_factory.mktemp("r"), patch, "monolithic",
+                                  seed)
+
+
+@SETTINGS
+@given(specs(singleton_goals=True), st.sampled_from(["forall-exists", "all"]))
+def test_random_decomposed_symbolic_strategies(tmp_path_factory, random_spec, init):
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    with pytest.MonkeyPatch.context() as patch:
+        symbolic_matches_explicit(spec, init, tmp_path_factory.mktemp("r"), patch, "decompose")
+
+
+# ------------------------------------------------------------ broken strategies
+
+
+def broken(strategy, how: str, bit: int):
+    """The strategy with one output bit flipped, or its memory update dropped or frozen."""
+    game = strategy.game
+    bdd = game.bdd
+    if how == "flip":
+        name = game.sys_next[bit % len(game.sys_next)]
+        strategy.strategy = bdd.let({name: ~bdd.var(name)}, strategy.strategy)
+        strategy.memory_update = bdd.let({name: ~bdd.var(name)}, strategy.memory_update)
+    elif how == "drop":
+        strategy.memory_update = bdd.false
+    else:  # freeze: the memory never moves on
+        same = bdd.true
+        for b in strategy.memory_bits:
+            same &= bdd.apply("equiv", bdd.var(b), bdd.var(b + "'"))
+        strategy.memory_update = strategy.strategy & same
+    return strategy
+
+
+def explicit_automaton(strategy) -> Automaton:
+    """The automaton of a (possibly broken) symbolic strategy, by brute force."""
+    game = strategy.game
+    bdd = game.bdd
+    spec = game.spec
+    auto = Automaton({n: v.domain for n, v in spec.env_vars.items()},
+                     {n: v.domain for n, v in spec.sys_vars.items()})
+    index: dict = {}
+    memory_of = lambda a, p="": sum(1 << i for i, b in enumerate(strategy.memory_bits)  # noqa: E731
+                                    if a[b + p])
+
+    def node(state, memory):
+        if (state, memory) not in index:
+            index[(state, memory)] = len(auto.states)
+            auto.states.append(state)
+            auto.memory.append(memory)
+            auto.next.append([])
+        return index[(state, memory)]
+
+    care = game.state_bits + strategy.memory_bits
+    for a in bdd.pick_iter(strategy.initial & game.env_init, care_vars=care):
+        auto.initial.append(node(values_of(spec, a), memory_of(a)))
+    moves = strategy.strategy & strategy.memory_update & game.env_trans
+    done = 0
+    while done < len(auto.states):
+        here = {**bits_of(spec, auto.states[done]),
+                **{b: bool(auto.memory[done] >> i & 1)
+                   for i, b in enumerate(strategy.memory_bits)}}
+        after = bdd.let(here, moves)
+        care = game.env_next + game.sys_next + [b + "'" for b in strategy.memory_bits]
+        auto.next[done] = [node(values_of(spec, a, "'"), memory_of(a, "'"))
+                           for a in bdd.pick_iter(after, care_vars=care)]
+        done += 1
+    return auto
+
+
+@settings(SETTINGS, max_examples=150)
+@given(specs(), st.sampled_from(["flip", "drop", "freeze"]), st.integers(0, 5))
+def test_broken_strategies_agree_with_the_explicit_verifier(tmp_path_factory, random_spec, how,
+                                                            bit):
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    result = synthesize_symbolic(spec, method="monolithic", jobs=1)
+    if result.strategy is None:
+        event("unrealizable")
+        return
+    strategy = broken(result.strategy, how, bit)
+    path = tmp_path_factory.mktemp("b") / "broken.json"
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    symbolic = verify_symbolic(load_controller(str(path), spec))
+    try:
+        explicit = verify(spec, json.loads(to_json(explicit_automaton(strategy))))
+    except SpecError as exc:  # an output outside its domain: the file cannot even hold it
+        assert "is not" in str(exc), exc
+        assert not symbolic.ok and symbolic.failed == "safety", symbolic
+        return
+    assert symbolic.ok == explicit.ok, (symbolic.problem, explicit.problem)
+    event(f"{how}: {'still correct' if symbolic.ok else 'caught by ' + symbolic.failed}")
+    if not symbolic.ok:
+        assert symbolic.run
+
+
+GRID = SPECS / "grid_5x5_n2.yaml"
+
+
+@pytest.mark.parametrize(("how", "failed"), [("flip", {"safety", "liveness", "init"}),
+                                              ("drop", {"inputs"}), ("freeze", {"liveness"})])
+def test_hand_broken_symbolic_file_is_caught(how, failed, tmp_path):
+    spec = gr1split.load_spec(GRID)
+    strategy = broken(synthesize_symbolic(spec, jobs=1).strategy, how, 0)
+    path = tmp_path / "broken.json"
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    verdict = verify_symbolic(load_controller(str(path), spec))
+    assert not verdict.ok and verdict.failed in failed, verdict
+    assert verdict.run
+
+
+def aag_lines(spec) -> list[str]:
+    result = synthesize_symbolic(spec, circuit=True, jobs=1)
+    buffer = io.BytesIO()
+    write_aiger(result.circuit, buffer, binary=False)
+    return buffer.getvalue().decode().splitlines()
+
+
+def test_hand_broken_circuits_are_caught(tmp_path, run_cli):
+    spec = gr1split.load_spec(GRID)
+    lines = aag_lines(spec)
+    _, _, n_in, n_latch, n_out, _ = lines[0].split()
+    n_in, n_latch, n_out = int(n_in), int(n_latch), int(n_out)
+    first_output = 1 + n_in + n_latch
+    flipped = lines.copy()
+    flipped[first_output] = str(int(flipped[first_output]) ^ 1)
+    memory_latch = 1 + n_in + n_latch - 2  # the last memory latch, before "initialised"
+    frozen = lines.copy()
+    lit = frozen[memory_latch].split()[0]
+    frozen[memory_latch] = f"{lit} {lit}"
+    for name, text, failed in (("flipped.aag", flipped, ("init", "safety", "liveness")),
+                               ("frozen.aag", frozen, ("liveness",))):
+        path = tmp_path / name
+        path.write_text("\n".join(text) + "\n")
+        verdict = verify_symbolic(load_controller(str(path), spec))
+        assert not verdict.ok and verdict.failed in failed, verdict
+        code, out, _ = run_cli("verify", str(GRID), str(path))
+        assert code == 1 and out.startswith("violation:") and "step 0:" in out
+
+
+# ------------------------------------------------------------ the files and the CLI
+
+
+def test_cli_writes_each_form_and_verify_accepts_it(run_cli, tmp_path):
+    for name, more in (("s.json", ["--format", "bdd"]), ("c.aag", []), ("c.aig", [])):
+        path = tmp_path / name
+        code, out, err = run_cli("synth", "--jobs", "1", str(GRID), "-o", str(path), *more)
+        assert code == 0 and out == "", err
+        assert ("AND gates" in err and "latches" in err) if name != "s.json" else "BDD nodes" in err
+        code, out, err = run_cli("verify", str(GRID), str(path))
+        assert (code, out) == (0, "ok\n"), err
+    assert (tmp_path / "c.aig").read_bytes().startswith(b"aig ")
+    assert (tmp_path / "c.aag").read_bytes().startswith(b"aag ")
+    ascii_text = (tmp_path / "c.aag").read_bytes()
+    binary = read_aiger((tmp_path / "c.aig").read_bytes())
+    assert binary.ands == read_aiger(ascii_text).ands
+
+
+def test_header_documents_the_encoding(tmp_path, run_cli):
+    path = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", "--format", "bdd", str(GRID), "-o", str(path))
+    header = json.loads(path.read_text())["gr1split"]
+    assert header["format"] == "gr1split-symbolic-strategy" and header["version"] == 1
+    assert header["env_vars"]["ax"] == {"domain": [0, 4], "bits": ["ax@0", "ax@1", "ax@2"]}
+    assert header["memory"] == {"values": 2, "bits": ["@memory@0"]}
+    assert len(header["spec"]["sha256"]) == 64
+
+
+def test_readme_example_loads_and_steps(tmp_path, monkeypatch):
+    """The README's few lines: load the file with dd and step the strategy once."""
+    import dd.autoref as _bdd
+
+    spec = gr1split.load_spec(GRID)
+    path = tmp_path / "s.json"
+    with path.open("w") as stream:
+        write_symbolic(synthesize_symbolic(spec, jobs=1).strategy, stream)
+    monkeypatch.chdir(tmp_path)
+    readme = (SPECS.parent / "README.md").read_text()
+    example = readme.split("<!-- symbolic-example -->")[1].split("```python")[1].split("```")[0]
+    namespace = {"_bdd": _bdd}
+    exec(compile(example, "README.md", "exec"), namespace)
+    explicit = synthesize(spec, jobs=1).automaton
+    names = explicit.names
+    pairs = list(zip(explicit.states, explicit.memory))
+    start = pairs.index((tuple(namespace["state"][n] for n in names), namespace["memory"]))
+    successor = tuple(namespace["answer"][n] for n in names)
+    after = [v for v in explicit.next[start] if explicit.states[v] == successor]
+    assert after and explicit.memory[after[0]] == namespace["next_memory"]
+    namespace.clear()  # the example's function holds the namespace: free dd's nodes now
+
+
+def test_verify_rejects_a_file_for_another_spec(tmp_path, run_cli):
+    for name, more in (("s.json", ["--format", "bdd"]), ("c.aag", [])):
+        run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(tmp_path / name), *more)
+    code, _, err = run_cli("verify", str(SPECS / "grid_8x8_n4.yaml"), str(tmp_path / "s.json"))
+    assert code == 2 and "differ from the spec's" in err, err
+    other = tmp_path / "other.yaml"
+    other.write_text("env_vars: {a: bool}\nsys_vars: {b: bool}\n")
+    code, _, err = run_cli("verify", str(other), str(tmp_path / "c.aag"))
+    assert code == 2 and "inputs must be named" in err, err
+
+
+def test_max_nodes_stops_json_and_dot_with_exit_3(run_cli, tmp_path):
+    for fmt in ("json", "dot"):
+        path = tmp_path / f"s.{fmt}"
+        code, out, err = run_cli("synth", "--jobs", "1", "--max-nodes", "100", str(GRID),
+                                 "-o", str(path))
+        assert code == 3 and "--format bdd|aiger" in err and "100" in err, err
+        assert not path.exists()
+    code, _, err = run_cli("synth", "-q", "--jobs", "1", "--max-nodes", "175", str(GRID),
+                           "-o", str(tmp_path / "s.json"))
+    assert code == 0, err
+
+
+def legacy_to_json(automaton) -> str:
+    """writers.to_json as it was before it streamed (commit 938d162), for the comparison."""
+    head = {"format": "gr1split-strategy", "version": 1, "env_vars": automaton.env_vars,
+            "sys_vars": automaton.sys_vars, "initial": automaton.initial}
+    lines = [json.dumps(head)[:-1] + ', "nodes": [']
+    names = automaton.names
+    last = len(automaton.states) - 1
+    for i, (state, memory, successors) in enumerate(
+        zip(automaton.states, automaton.memory, automaton.next)
+    ):
+        node = {"id": i, "state": dict(zip(names, state)), "memory": memory, "next": successors}
+        lines.append(json.dumps(node) + ("," if i < last else ""))
+    lines.append("]}")
+    return "\n".join(lines) + "\n"
+
+
+def test_streamed_json_is_byte_identical_to_the_whole_document(run_cli, tmp_path):
+    for spec_path in (GRID, SPECS / "grid_8x8_n4.yaml"):
+        path = tmp_path / "s.json"
+        code, _, err = run_cli("synth", "-q", "--jobs", "1", str(spec_path), "-o", str(path))
+        assert code == 0, err
+        automaton = synthesize(gr1split.load_spec(spec_path), jobs=1).automaton
+        assert path.read_text() == legacy_to_json(automaton)
+    empty = Automaton({"x": "bool"}, {})
+    assert to_json(empty) == legacy_to_json(empty)
