@@ -278,7 +278,7 @@ def output_commands():
 
 
 def test_the_sweep_finds_the_commands():
-    assert ("synth", ["json", "dot"]) in output_commands()
+    assert ("synth", ["json", "dot", "bdd", "aiger"]) in output_commands()
 
 
 @pytest.mark.parametrize(("name", "formats"), output_commands())
