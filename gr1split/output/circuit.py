@@ -18,7 +18,11 @@ Each function is a BDD read as a multiplexer tree: a BDD node on bit v with
 children h, l is ITE(v, h, l), at most three AND gates, and the graph's
 structural hashing shares equal gates across all functions. A BDD variable
 becomes a literal: a current state or memory bit its latch, a next input bit
-its input, a next output bit the output already built.
+its input, a next output bit the output already built (the state latches
+of the system's bits take those). No function reads an output: the memory's
+next value has the answer folded in, ∃y'. strategy ∧ memory_update, so a
+reader that builds BDDs gate by gate never composes one function into
+another.
 """
 
 from __future__ import annotations
@@ -89,10 +93,15 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     for bit, lit in zip(game.sys_bits, outputs):
         literal[bit + "'"] = lit
         graph.outputs.append((bit, lit))
+    # The memory's next value, with the answer folded in (y' is a function of s, m, x'),
+    # so that no function reads an output: ∃y', m'. strategy ∧ memory_update ∧ m'_b.
+    chosen = game.sys_next + strategy.memory_next
     memory_next = []
     for bit in strategy.memory_bits:
-        later = bdd.exist(strategy.memory_next, strategy.memory_update & bdd.var(bit + "'"))
-        start = game.prime(bdd.exist(strategy.memory_bits, initial & bdd.var(bit)))
+        later = game.manager.and_exists(strategy.strategy,
+                                        strategy.memory_update & bdd.var(bit + "'"), chosen)
+        start = game.prime(bdd.exist(game.sys_bits + strategy.memory_bits,
+                                     initial & bdd.var(bit)))
         memory_next.append(graph.ite(initialised, convert(later), convert(start)))
     graph.latch_next = [
         *(literal[b + "'"] for b in game.state_bits),
