@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 import gr1split
 from gr1split.errors import SpecError
+from gr1split.game.strategy import least_output
 from gr1split.output.aiger_format import read_aiger, write_aiger
 from gr1split.output.automaton import Automaton
 from gr1split.output.symbolic import write_symbolic
@@ -234,9 +235,14 @@ def test_random_decomposed_symbolic_strategies(tmp_path_factory, random_spec, in
 
 
 def broken(strategy, how: str, bit: int):
-    """The strategy with one output bit flipped, or its memory update dropped or frozen."""
+    """The strategy with one output bit flipped, or its memory update dropped or frozen,
+    or ("lazy") replaced by the least safe answer, ignoring the goals."""
     game = strategy.game
     bdd = game.bdd
+    if how == "lazy":
+        strategy.strategy = least_output(game, game.env_trans & game.sys_trans,
+                                         game.sys_next_msb_first)
+        how = "freeze"
     if how == "flip":
         name = game.sys_next[bit % len(game.sys_next)]
         strategy.strategy = bdd.let({name: ~bdd.var(name)}, strategy.strategy)
@@ -288,7 +294,7 @@ def explicit_automaton(strategy) -> Automaton:
 
 
 @settings(SETTINGS, max_examples=150)
-@given(specs(), st.sampled_from(["flip", "drop", "freeze"]), st.integers(0, 5))
+@given(specs(), st.sampled_from(["flip", "drop", "freeze", "lazy"]), st.integers(0, 5))
 def test_broken_strategies_agree_with_the_explicit_verifier(tmp_path_factory, random_spec, how,
                                                             bit):
     spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")

@@ -5,6 +5,9 @@ symbolic strategy (``automaton``), the JSON and DOT writers (``writers``), and
 the verifier of DESIGN section 5, which shares no code with the fixpoints:
 reading a strategy file (``strategy_file``), evaluating formulas on explicit
 states (``predicates``), strongly connected parts and fair cycles (``graph``)
-and the checks themselves (``verify``). It may import :mod:`gr1split.game`,
+and the checks themselves (``verify``). The strategy never enumerated: as
+BDD relations in dd's JSON format (``symbolic``), as an AIGER controller
+(``circuit``, ``aiger_format``), and their symbolic check (``symbolic_verify``,
+which shares no code with the fixpoints either). It may import :mod:`gr1split.game`,
 :mod:`gr1split.lang` and the base modules; never :mod:`gr1split.run`.
 """

@@ -42,6 +42,13 @@ first one that fails is reported, with a run from an initial state):
    holds, for every i, and so on forever. F_j is empty for every j exactly
    when every fair run meets every guarantee infinitely often.
 
+   All the F_j, and for each the m inner fixpoints, are computed at once:
+   the indices i and j are bits of their own (``@assumption@..``,
+   ``@guarantee@..``), Z is a set of pairs (state, j) and Y of triples
+   (state, i, j), E_j ∧ φi is one relation over the edges and both indices,
+   and ⋀i is ∀i. So the iterations number about the longest backward
+   distance, not that times n·m; the inner μY grows by its last ring only.
+
 Reachability is kept in rings (the states first reached at each distance),
 so a violation comes with a shortest run to it.
 """
@@ -300,6 +307,7 @@ class _ClosedLoop:
         rings, reached = [], self.bdd.false
         frontier = start
         while frontier != self.bdd.false:
+            self.game.manager.watch()  # CUDD's reordering once the BDDs grow large
             rings.append(frontier)
             reached |= frontier
             frontier = self.post(frontier) & ~reached
@@ -388,29 +396,46 @@ def _inputs_and_safety(loop: _ClosedLoop, reached) -> None:
                          "(or an output's domain)", bdd.exist(loop.next, unsafe))
 
 
+def _index_bits(bdd, prefix: str, count: int) -> tuple[list[str], list]:
+    """Bits for an index 0 .. count-1 (declared at the bottom) and the cube of each value."""
+    names = [f"{prefix}{k}" for k in range((count - 1).bit_length())]
+    bdd.declare(*names)
+    cubes = []
+    for value in range(count):
+        cube = bdd.true
+        for k, name in enumerate(names):
+            cube &= bdd.var(name) if value >> k & 1 else ~bdd.var(name)
+        cubes.append(cube)
+    return names, cubes
+
+
 def _liveness(loop: _ClosedLoop, reached) -> None:
+    """Check 4: the F_j of the module doc, all j and all i at once."""
     game, bdd = loop.game, loop.bdd
-    edges = reached & loop.moves
-    for j, goal in enumerate(game.sys_prog):
-        missing_goal = edges & ~goal
-        z = reached
-        while True:
-            new = z
-            for assumption in game.env_prog:
-                fair_step = loop.pre(missing_goal & assumption, z)
-                y = bdd.false
-                while True:
-                    grown = z & (fair_step | loop.pre(missing_goal, y))
-                    if grown == y:
-                        break
-                    y = grown
-                new &= y
-            if new == z:
-                break
-            z = new
-        if z != bdd.false:
-            formula = game.spec.sys_prog[j].text if game.spec.sys_prog else "TRUE"
-            raise _Violation(
-                "liveness",
-                f"a reachable state starts a run that keeps every assumption but never "
-                f"again meets guarantee {j + 1} ({formula})", z)
+    false = bdd.false
+    i_bits, i_cubes = _index_bits(bdd, "@assumption@", len(game.env_prog))
+    j_bits, j_cubes = _index_bits(bdd, "@guarantee@", len(game.sys_prog))
+    any_i = reduce(lambda a, b: a | b, i_cubes, false)
+    phi = reduce(lambda a, b: a | b, (c & f for c, f in zip(i_cubes, game.env_prog)), false)
+    psi = reduce(lambda a, b: a | b, (c & f for c, f in zip(j_cubes, game.sys_prog)), false)
+    missing_goal = loop.moves & ~psi  # E_j, over the edges and j
+    fair_step = missing_goal & phi  # E_j ∧ φi, over the edges, i and j
+    z = reached & reduce(lambda a, b: a | b, j_cubes, false)
+    while True:
+        y = frontier = z & any_i & loop.pre(fair_step, z)
+        while frontier != false:
+            game.manager.watch()
+            frontier = z & loop.pre(missing_goal, frontier) & ~y
+            y |= frontier
+        new = z & bdd.forall(i_bits, ~any_i | y)
+        if new == z:
+            break
+        z = new
+    if z != false:
+        example = bdd.pick(z, care_vars=j_bits)
+        j = sum(1 << k for k, name in enumerate(j_bits) if example[name])
+        formula = game.spec.sys_prog[j].text if game.spec.sys_prog else "TRUE"
+        raise _Violation(
+            "liveness",
+            f"a reachable state starts a run that keeps every assumption but never "
+            f"again meets guarantee {j + 1} ({formula})", bdd.let(example, z))
