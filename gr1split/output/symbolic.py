@@ -9,6 +9,8 @@ into three relations over the game's bits and the memory bits:
 - ``memory_update(s, m, x', y', m')``: the memory after the move, a function
   of ``(s, m, x', y')`` (for the decomposed solver it includes the arrival
   rule of DESIGN section 4: reaching goal k with memory k moves it to k⊕1);
+  exact on the moves ``strategy`` allows, anything on the others (so it
+  reads only the memory and the goal for the decomposed solver);
 - ``initial(s, m)``: the initial nodes. ``forall-exists``: for each input
   allowed by θe, the least output (value order) allowed by θs inside the
   winning states, as :func:`~gr1split.output.automaton.initial_states`
@@ -105,7 +107,9 @@ def build_symbolic(game: SymbolicGame, plan: StrategyPlan, init: str,
         for relation, after in moves:
             move = here & relation
             strategy |= move
-            update |= move & arrive(after, True)
+            # With one move per memory the move need not be named: the update is
+            # exact on the strategy's moves, and what it says elsewhere is never played.
+            update |= (here if len(moves) == 1 else move) & arrive(after, True)
     if init == "all":
         states = game.env_init & game.sys_init
     else:
