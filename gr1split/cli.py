@@ -427,55 +427,77 @@ def output_options(what: str, formats=("json", "dot"), more_help: str = "",
 @functools.partial(spec_options, many=True)
 @solver_options
 @vacuity_option
-@output_options("strategy", ("json", "dot", "gr1c-json", "slugs-json"),
-                "gr1c-json and slugs-json are the automata gr1c -t json and "
-                "slugs --jsonOutput write.", batch=True)
+@output_options("strategy", ("json", "dot", "gr1c-json", "slugs-json", "bdd", "aiger"),
+                "with -o .aag/.aig: aiger. bdd and aiger never enumerate the strategy.",
+                batch=True)
+@click.option(
+    "--max-nodes",
+    type=click.IntRange(min=1),
+    default=1_000_000,
+    show_default=True,
+    help="The explicit formats: stop (exit 3) when the automaton passes this many nodes.",
+)
 @batch_options
 @guarded
-def synth(specs, spec_format, quiet, verbose, output, output_format, junit, expect_from,
-          fail_fast, **options):
-    """Synthesize a winning strategy for SPEC as an explicit automaton.
+def synth(specs, spec_format, quiet, verbose, output, output_format, max_nodes, junit,
+          expect_from, fail_fast, **options):
+    """Synthesize a winning strategy for SPEC.
 
-    Writes JSON (schema gr1split-strategy, version 1), Graphviz DOT, or the
-    JSON automaton of gr1c or slugs. When SPEC is unrealizable, exits 1 and
-    writes nothing.
+    json (schema gr1split-strategy, version 1) and dot write the explicit
+    automaton, gr1c-json and slugs-json the automata gr1c -t json and slugs
+    --jsonOutput write; bdd writes the strategy's BDDs in dd's JSON dump
+    format with a gr1split header; aiger writes a controller circuit (binary
+    when -o ends in .aig). When SPEC is unrealizable, exits 1 and writes
+    nothing.
 
     Several SPECs (or a directory, or -o DIR/ with the slash) are a batch, as
     for check: each realizable spec's strategy goes to DIR/NAME.json (or
-    .dot), NAME the spec's file name without its extension (with it when two
-    specs share a name).
+    .dot, ...), NAME the spec's file name without its extension (with it when
+    two specs share a name); a batch writes the explicit formats.
 
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o strategy.json
       gr1split synth specs/grid_5x5_n2.yaml --format dot | dot -Tpng > strategy.png
+      gr1split synth specs/grid_14x14_n6.yaml -o controller.aig
       gr1split synth specs/ -o strategies/
     """
+    import time
+
     from gr1split import solve
+    from gr1split.outfile import output as open_output
     from gr1split.output import writers
 
     report = Reporter(quiet, verbose)
     if _is_batch(specs, junit, expect_from, fail_fast, (output or "").endswith("/")):
         if output is None or output == "-":
             raise UsageError("synth with several specs writes one file each: give -o DIR/")
-        sys.exit(_run_batch("synth", specs, spec_format, report, options, junit=junit,
+        fmt = writers.format_for(None, output_format)
+        if fmt in writers.SYMBOLIC_FORMATS:
+            raise UsageError(f"a batch writes explicit strategies, not --format {fmt}: "
+                             "synthesize such specs one at a time")
+        sys.exit(_run_batch("synth", specs, spec_format, report,
+                            {**options, "max_nodes": max_nodes}, junit=junit,
                             expect_from=expect_from, fail_fast=fail_fast, output_dir=output,
-                            output_format=writers.format_for(None, output_format)))
+                            output_format=fmt))
     (spec,) = specs
     _refuse_a_directory(output)
-    result = _solve(solve.synthesize, report, spec, spec_format, options)
-    for warning in result.check.warnings:
-        report.info(str(warning))
-    for note in result.check.notes:
-        report.info(f"note: {note}")
-    written = _write_automaton(result.automaton, writers.render, output, output_format,
-                               f"{spec}: unrealizable, no strategy written")
+    fmt = writers.format_for(output, output_format)
+    if fmt in writers.SYMBOLIC_FORMATS:
+        _synth_symbolic(report, spec, spec_format, output, fmt, options)
+        return
+    result = _solve(functools.partial(solve.synthesize, max_nodes=max_nodes), report, spec,
+                    spec_format, options)
+    _report_synth(report, spec, result.check, result.automaton is None)
+    started = time.perf_counter()
+    with open_output(output) as stream:
+        writers.write(result.automaton, fmt, stream)
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
         f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
         f"strategy {result.strategy_seconds:.3f} s, "
         f"enumerate {result.enumerate_seconds:.3f} s, "
-        f"write {written:.3f} s"
+        f"write {time.perf_counter() - started:.3f} s"
     )
 
 
@@ -542,33 +564,91 @@ def _refuse_a_directory(output: str | None) -> None:
         click.Path(dir_okay=False, allow_dash=True).convert(output, param, context)
 
 
+def _report_synth(report: Reporter, spec: str, check, unrealizable: bool) -> None:
+    """The warnings and notes of a synthesis; exit 1 when there is no strategy to write."""
+    for warning in check.warnings:
+        report.info(str(warning))
+    for note in check.notes:
+        report.info(f"note: {note}")
+    if unrealizable:
+        click.echo(f"gr1split: {spec}: unrealizable, no strategy written", err=True)
+        sys.exit(1)
+
+
+def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
+                    options: dict) -> None:
+    """synth --format bdd|aiger: the strategy's BDDs or its circuit, never enumerated."""
+    import time
+
+    from gr1split import solve
+    from gr1split.outfile import output as open_output
+
+    result = _solve(functools.partial(solve.synthesize_symbolic, circuit=fmt == "aiger"),
+                    report, spec, spec_format, options)
+    _report_synth(report, spec, result.check, result.strategy is None)
+    started = time.perf_counter()
+    timings = (f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
+               f"strategy {result.strategy_seconds:.3f} s")
+    if fmt == "bdd":
+        from gr1split.output.symbolic import write_symbolic
+
+        with open_output(output) as stream:
+            nodes = write_symbolic(result.strategy, stream)
+        size = f"{nodes} BDD nodes, {result.strategy.memory_values} memory values"
+    else:
+        from gr1split.output.aiger_format import write_aiger
+
+        binary = output is not None and output.lower().endswith(".aig")
+        graph = result.circuit
+        with open_output(output, binary=True) as stream:
+            write_aiger(graph, stream, binary)
+        size = (f"{len(graph.inputs)} inputs, {len(graph.latches)} latches, "
+                f"{len(graph.outputs)} outputs, {len(graph.ands)} AND gates")
+        timings += f", circuit {result.circuit_seconds:.3f} s"
+    report.info(f"{result.check.method}: {fmt} strategy with {size}; {timings}, "
+                f"write {time.perf_counter() - started:.3f} s")
+
+
 @main.command()
 @spec_options
-@click.argument("strategy", metavar="STRATEGY.json", type=click.Path(dir_okay=False))
+@click.argument("strategy", metavar="STRATEGY", type=click.Path(dir_okay=False))
 @init_option
 @click.option("--counter", "is_counter", is_flag=True,
-              help="STRATEGY.json is a counter-strategy (gr1split-counterstrategy): check "
+              help="STRATEGY is a counter-strategy (gr1split-counterstrategy): check "
               "that it wins for the environment.")
+@click.option(
+    "--bdd",
+    type=click.Choice(["cudd", "autoref"]),
+    default=None,
+    help="BDD backend of the symbolic check (default: cudd, falling back to autoref).",
+)
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
-def verify(spec, spec_format, strategy, init, is_counter, quiet):
-    """Check STRATEGY.json against SPEC on the explicit automaton.
+def verify(spec, spec_format, strategy, init, is_counter, bdd, quiet):
+    """Check STRATEGY (json, symbolic json, .aag or .aig) against SPEC.
 
-    Checks that every initial input has an initial node, that every node
-    answers every legal input, that every edge obeys the system's safety and
-    the domains, and that no fair cycle misses a guarantee. With --counter,
-    checks a counter-strategy instead: a legal input at every node, one
-    successor per legal system answer, every assumption met and some
-    guarantee missed forever on every infinite play. Exit 0 when all hold, 1
-    with the first violation when not. Uses no fixpoint of the solver.
+    An explicit automaton (synth --format json) is checked node by node:
+    every initial input has an initial node, every node answers every legal
+    input, every edge obeys the system's safety and the domains, and no fair
+    cycle misses a guarantee. A symbolic strategy (--format bdd) or a circuit
+    (--format aiger) is checked on BDDs, the closed loop of spec and strategy
+    with a fair-cycle fixpoint, never enumerated. With --counter, STRATEGY is
+    a counter-strategy: a legal input at every node, one successor per legal
+    system answer, every assumption met and some guarantee missed forever on
+    every infinite play. Exit 0 when all hold, 1 with the first violation
+    (and, symbolically, the run to it) when not. Uses no fixpoint of the
+    solver.
 
     \b
     Example:
       gr1split synth specs/grid_5x5_n2.yaml -o s.json
       gr1split verify specs/grid_5x5_n2.yaml s.json
+      gr1split synth specs/grid_5x5_n2.yaml -o s.aig
+      gr1split verify specs/grid_5x5_n2.yaml s.aig
       gr1split verify --counter spec.yaml counter.json
     """
     from gr1split.lang import loader
+    from gr1split.output import symbolic_verify
 
     report = Reporter(quiet, False)
     parsed = loader.load_spec(spec, spec_format)
@@ -578,6 +658,20 @@ def verify(spec, spec_format, strategy, init, is_counter, quiet):
         data = verifier.load_counter(strategy, parsed)
         verdict = verifier.verify_counter(parsed, data, init=init, source=strategy)
         what = "counter-strategy"
+    elif symbolic_verify.is_symbolic_strategy(strategy):
+        controller = symbolic_verify.load_controller(strategy, parsed, bdd)
+        for note in controller.notes:
+            report.info(f"note: {note}")
+        verdict = symbolic_verify.verify_symbolic(controller, init)
+        if verdict.ok:
+            click.echo("ok")
+            report.info(f"{strategy}: the strategy is correct for {spec} "
+                        f"({verdict.reachable} reachable states with their memory)")
+            sys.exit(0)
+        click.echo(f"violation: {verdict.problem}")
+        for k, state in enumerate(verdict.run):
+            click.echo(f"  step {k}: {state}")
+        sys.exit(1)
     else:
         from gr1split.output import verify as verifier
 

@@ -280,7 +280,8 @@ def output_commands():
 
 
 def test_the_sweep_finds_the_commands():
-    assert ("synth", ["json", "dot", "gr1c-json", "slugs-json"]) in output_commands()
+    synth_formats = ["json", "dot", "gr1c-json", "slugs-json", "bdd", "aiger"]
+    assert ("synth", synth_formats) in output_commands()
     assert ("convert", [None]) in output_commands()
 
 

@@ -20,13 +20,14 @@ per automaton node, labelled with its state, input and memory.
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import dataclass, field
 
 from gr1split.game.counter import CounterStrategy
 from gr1split.output.automaton import StateCodec
 from gr1split.output.strategy_file import show_value
-from gr1split.output.writers import dot_text
+from gr1split.output.writers import write_dot_graph
 
 FORMAT_NAME = "gr1split-counterstrategy"
 FORMAT_VERSION = 1
@@ -209,7 +210,9 @@ def to_dot(auto: CounterAutomaton) -> str:
         stuck = ", color=red" if not auto.next[k] else ""
         nodes.append(f'  n{k} [label="{label}"{stuck}];')
     head = (f'  label="initial input {show(zip(env_names, auto.initial_input))}";',)
-    return dot_text("counterstrategy", nodes, auto.initial, auto.next, head)
+    text = io.StringIO()
+    write_dot_graph(text, "counterstrategy", nodes, auto.initial, auto.next, head)
+    return text.getvalue()
 
 
 def render(auto: CounterAutomaton, fmt: str) -> str:

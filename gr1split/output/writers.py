@@ -1,5 +1,6 @@
 """Writing strategy automata: JSON (schema ``gr1split-strategy`` version 1) and DOT.
 
+Both are written node by node to the stream (never built whole in memory).
 The peers' JSON automata (``gr1c-json``, ``slugs-json``) are in
 :mod:`gr1split.output.peer_formats`.
 
@@ -9,26 +10,32 @@ JSON: ``{"format": "gr1split-strategy", "version": 1, "env_vars": {...},
 list order, one node a line. DOT: one Graphviz node per automaton node,
 labelled with its state and memory, and an arrow into each initial node.
 
-The text is written by :func:`gr1split.outfile.output`, which every
-command uses for every file it writes.
+The stream is :func:`gr1split.outfile.output`'s, which every command uses
+for every file it writes. An AIGER path (``.aag``, ``.aig``) chooses the
+``aiger`` format; ``bdd`` is chosen by name only (its file is JSON too).
 """
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
+from typing import IO
 
 from gr1split.output.automaton import Automaton
 
 FORMAT_NAME = "gr1split-strategy"
 FORMAT_VERSION = 1
-OUTPUT_FORMATS = ("json", "dot", "gr1c-json", "slugs-json")
-# The file name ending of each format, for the files a batch names itself.
+EXPLICIT_FORMATS = ("json", "dot", "gr1c-json", "slugs-json")  # the enumerated automaton
+SYMBOLIC_FORMATS = ("bdd", "aiger")  # never enumerated: gr1split/output/symbolic.py, circuit.py
+OUTPUT_FORMATS = EXPLICIT_FORMATS + SYMBOLIC_FORMATS
+AIGER_SUFFIXES = ("aag", "aig")
+# The file name ending of each explicit format, for the files a batch names itself.
 SUFFIXES = {"json": "json", "dot": "dot", "gr1c-json": "gr1c.json", "slugs-json": "slugs.json"}
 
 
-def to_json(automaton: Automaton) -> str:
-    """The JSON text of an automaton."""
+def write_json(automaton: Automaton, stream: IO[str]) -> None:
+    """Write the JSON text of an automaton to ``stream``, one node at a time."""
     head = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
@@ -36,41 +43,56 @@ def to_json(automaton: Automaton) -> str:
         "sys_vars": automaton.sys_vars,
         "initial": automaton.initial,
     }
-    lines = [json.dumps(head)[:-1] + ', "nodes": [']
+    stream.write(json.dumps(head)[:-1] + ', "nodes": [')
     names = automaton.names
     last = len(automaton.states) - 1
     for i, (state, memory, successors) in enumerate(
         zip(automaton.states, automaton.memory, automaton.next)
     ):
         node = {"id": i, "state": dict(zip(names, state)), "memory": memory, "next": successors}
-        lines.append(json.dumps(node) + ("," if i < last else ""))
-    lines.append("]}")
-    return "\n".join(lines) + "\n"
+        stream.write("\n" + json.dumps(node) + ("," if i < last else ""))
+    stream.write("\n]}\n")
+
+
+def write_dot(automaton: Automaton, stream: IO[str]) -> None:
+    """Write the Graphviz DOT text of an automaton to ``stream``, one line at a time."""
+    names = automaton.names
+    write_dot_graph(stream, "strategy", (
+        f'  n{i} [label="{i}: ' + ", ".join(f"{n}={_value(v)}" for n, v in zip(names, state))
+        + f'\\nmemory {memory}"];'
+        for i, (state, memory) in enumerate(zip(automaton.states, automaton.memory))
+    ), automaton.initial, automaton.next)
+
+
+def write_dot_graph(stream: IO[str], name: str, nodes, initial: list[int],
+                    successors: list[list[int]], head: tuple[str, ...] = ()) -> None:
+    """A DOT graph of node lines ``n<id>`` (any iterable), an arrow into each
+    initial node, and the edges, written to ``stream`` line by line."""
+    stream.write(f'digraph {name} {{\n  node [shape=box, fontname="monospace"];\n')
+    for line in (*head, *nodes):
+        stream.write(line + "\n")
+    for i in initial:
+        stream.write(f'  init{i} [shape=point, label=""];\n  init{i} -> n{i};\n')
+    for i, targets in enumerate(successors):
+        for j in targets:
+            stream.write(f"  n{i} -> n{j};\n")
+    stream.write("}\n")
+
+
+def to_json(automaton: Automaton) -> str:
+    """The JSON text of an automaton (what :func:`write_json` writes)."""
+    return _text(write_json, automaton)
 
 
 def to_dot(automaton: Automaton) -> str:
-    """The Graphviz DOT text of an automaton."""
-    names = automaton.names
-    nodes = []
-    for i, (state, memory) in enumerate(zip(automaton.states, automaton.memory)):
-        values = ", ".join(f"{n}={_value(v)}" for n, v in zip(names, state))
-        label = f"{i}: {values}\\nmemory {memory}"
-        nodes.append(f'  n{i} [label="{label}"];')
-    return dot_text("strategy", nodes, automaton.initial, automaton.next)
+    """The DOT text of an automaton (what :func:`write_dot` writes)."""
+    return _text(write_dot, automaton)
 
 
-def dot_text(name: str, nodes: list[str], initial: list[int], successors: list[list[int]],
-             head: tuple[str, ...] = ()) -> str:
-    """A DOT graph of node lines ``n<id>``, an arrow into each initial node, and the edges."""
-    lines = [f"digraph {name} {{", '  node [shape=box, fontname="monospace"];', *head, *nodes]
-    for i in initial:
-        lines.append(f'  init{i} [shape=point, label=""];')
-        lines.append(f"  init{i} -> n{i};")
-    for i, targets in enumerate(successors):
-        for j in targets:
-            lines.append(f"  n{i} -> n{j};")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+def _text(writer, automaton: Automaton) -> str:
+    buffer = io.StringIO()
+    writer(automaton, buffer)
+    return buffer.getvalue()
 
 
 def _value(v) -> str:
@@ -79,18 +101,23 @@ def _value(v) -> str:
     return str(v)
 
 
-def render(automaton: Automaton, fmt: str) -> str:
+def write(automaton: Automaton, fmt: str, stream: IO[str]) -> None:
+    """Write an automaton in an explicit format ``fmt`` to ``stream``."""
     if fmt == "json":
-        return to_json(automaton)
+        return write_json(automaton, stream)
     if fmt == "dot":
-        return to_dot(automaton)
+        return write_dot(automaton, stream)
     if fmt in ("gr1c-json", "slugs-json"):
         from gr1split.output import peer_formats
 
-        if fmt == "gr1c-json":
-            return peer_formats.to_gr1c_json(automaton)
-        return peer_formats.to_slugs_json(automaton)
-    raise ValueError(f"unknown output format {fmt!r}; expected one of {OUTPUT_FORMATS}")
+        writer = peer_formats.to_gr1c_json if fmt == "gr1c-json" else peer_formats.to_slugs_json
+        return stream.write(writer(automaton))
+    raise ValueError(f"unknown output format {fmt!r}; expected one of {EXPLICIT_FORMATS}")
+
+
+def render(automaton: Automaton, fmt: str) -> str:
+    """The text of an automaton in format ``fmt`` (what :func:`write` writes)."""
+    return _text(lambda auto, stream: write(auto, fmt, stream), automaton)
 
 
 def format_for(path: str | None, fmt: str | None) -> str:
@@ -99,8 +126,10 @@ def format_for(path: str | None, fmt: str | None) -> str:
         return fmt
     if path and path != "-":
         suffix = Path(path).suffix.lower().lstrip(".")
-        if suffix in OUTPUT_FORMATS:
+        if suffix in EXPLICIT_FORMATS:
             return suffix
         if suffix == "gv":
             return "dot"
+        if suffix in AIGER_SUFFIXES:
+            return "aiger"
     return "json"
