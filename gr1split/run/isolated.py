@@ -24,19 +24,17 @@ import functools
 import multiprocessing
 import os
 import signal
-import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 from typing import Any
 
-from gr1split.run.supervise import describe_failure
+from gr1split.run.supervise import describe_failure, die_with_parent
 
 # Messages from a worker to the caller: ("message", payload) while it runs,
 # then one ("done", value) or ("failed", reason) just before it exits.
 _MESSAGE, _DONE, _FAILED = "message", "done", "failed"
-_PR_SET_PDEATHSIG = 1  # Linux prctl: a signal for the child when its parent dies
 
 
 @dataclass
@@ -157,7 +155,7 @@ def _how_it_ended(code: int | None) -> str:
 def _work(function, item, connection) -> None:
     """The worker: run the task, send its end, and leave without any clean-up of the parent's."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    _die_with_parent()
+    die_with_parent()
     code = 0
     try:
         value = function(item, lambda message: connection.send((_MESSAGE, message)))
@@ -172,14 +170,3 @@ def _work(function, item, connection) -> None:
     finally:
         connection.close()
         os._exit(code)  # not the inherited atexit handlers, buffers or pytest's hooks
-
-
-def _die_with_parent() -> None:
-    """Ask Linux to kill this worker when its parent dies (elsewhere: nothing to do)."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
-        except (OSError, AttributeError):
-            pass

@@ -19,6 +19,7 @@ so that the last one to start is a short one.
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from dataclasses import dataclass, field
@@ -26,7 +27,14 @@ from dataclasses import dataclass, field
 from gr1split.game.decompose import GameResult, GameSpec, play, state_distance
 from gr1split.game.encode import SymbolicGame
 from gr1split.run.progress import NoProgress
-from gr1split.run.supervise import Board, GameFailed, describe_failure, watching
+from gr1split.run.supervise import (
+    Board,
+    GameFailed,
+    describe_failure,
+    die_with_parent,
+    interrupts_for_the_parent,
+    watching,
+)
 
 # Games built in this process, by key, with the cancel flag and the board of
 # their run; forked workers inherit the table.
@@ -180,8 +188,9 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     board = Board(context, [which.name for which in chain])
     _BUILT[key] = (game, states, context.Event(), board)
     try:
-        with watching(board, progress), parallel_config(backend="multiprocessing",
-                                                        context=context):
+        with interrupts_for_the_parent(), watching(board, progress), parallel_config(
+                backend="multiprocessing", context=context,
+                initializer=functools.partial(die_with_parent, os.getpid())):
             results = Parallel(n_jobs=jobs)(
                 delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
             )

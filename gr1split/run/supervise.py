@@ -118,6 +118,55 @@ def watching(board: Board, progress=None, interval: float = 0.05):
 
 
 @contextmanager
+def interrupts_for_the_parent():
+    """While the block runs, Ctrl-C (SIGINT) interrupts this process and not its forked workers.
+
+    A terminal's Ctrl-C reaches the whole process group. A pool worker that
+    takes the KeyboardInterrupt while it holds the pool's task-queue lock
+    never releases it, and the parent's pool teardown then waits for that
+    lock forever. Forked workers inherit this handler, which raises only in
+    the process that installed it: workers carry on until the parent, which
+    handles the interrupt, terminates them.
+    """
+    if not _on_main_thread():
+        yield
+        return
+    parent = os.getpid()
+
+    def on_interrupt(signum, frame):
+        if os.getpid() == parent:
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous if previous is not None else signal.SIG_DFL)
+
+
+_PR_SET_PDEATHSIG = 1  # Linux prctl: a signal for the child when its parent dies
+
+
+def die_with_parent(parent: int | None = None) -> None:
+    """Ask Linux to kill this forked worker when the thread that forked it ends.
+
+    A worker that outlived its parent would hold the parent's standard output
+    and error open (so a pipeline never sees them close) and wait for work
+    forever. With ``parent`` (the forking process's pid), a worker whose
+    parent is already gone exits at once. Elsewhere than Linux: nothing to do.
+    """
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):
+            pass
+    if parent is not None and os.getppid() != parent:
+        os._exit(1)
+
+
+@contextmanager
 def time_limit(seconds: float | None):
     """Raise :class:`TimeLimit` in the main thread after ``seconds`` (None: no limit)."""
     if seconds is None or not _on_main_thread():

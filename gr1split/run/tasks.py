@@ -29,12 +29,21 @@ sub-specs through it, and any batch of independent checks can.
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
+import os
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 
 from gr1split.errors import RunError
-from gr1split.run.supervise import Board, GameFailed, describe_failure, watching
+from gr1split.run.supervise import (
+    Board,
+    GameFailed,
+    describe_failure,
+    die_with_parent,
+    interrupts_for_the_parent,
+    watching,
+)
 
 # Pools now running, by key: the task and the board; forked workers inherit it.
 _RUNNING: dict[int, tuple[Callable, Board]] = {}
@@ -85,8 +94,10 @@ class TaskPool:
             key = id(self._board)
             _RUNNING[key] = (self.task, self._board)
             self._stack.callback(_RUNNING.pop, key)
-            self._stack.enter_context(parallel_config(backend="multiprocessing",
-                                                      context=context))
+            self._stack.enter_context(interrupts_for_the_parent())
+            self._stack.enter_context(parallel_config(
+                backend="multiprocessing", context=context,
+                initializer=functools.partial(die_with_parent, os.getpid())))
             self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs))
 
     def __exit__(self, *exc) -> None:
