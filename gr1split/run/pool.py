@@ -31,7 +31,7 @@ from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
-    die_with_parent,
+    exit_when_orphaned,
     interrupts_for_the_parent,
     watching,
 )
@@ -190,7 +190,7 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     try:
         with interrupts_for_the_parent(), watching(board, progress), parallel_config(
                 backend="multiprocessing", context=context,
-                initializer=functools.partial(die_with_parent, os.getpid())):
+                initializer=functools.partial(exit_when_orphaned, os.getpid())):
             results = Parallel(n_jobs=jobs)(
                 delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
             )

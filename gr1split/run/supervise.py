@@ -18,6 +18,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -147,13 +148,11 @@ def interrupts_for_the_parent():
 _PR_SET_PDEATHSIG = 1  # Linux prctl: a signal for the child when its parent dies
 
 
-def die_with_parent(parent: int | None = None) -> None:
-    """Ask Linux to kill this forked worker when the thread that forked it ends.
+def die_with_parent() -> None:
+    """Ask Linux to kill this forked process when the thread that forked it ends.
 
-    A worker that outlived its parent would hold the parent's standard output
-    and error open (so a pipeline never sees them close) and wait for work
-    forever. With ``parent`` (the forking process's pid), a worker whose
-    parent is already gone exits at once. Elsewhere than Linux: nothing to do.
+    For a process forked by the main thread for one task (a batch's spec),
+    which must not outlive the run. Elsewhere than Linux: nothing to do.
     """
     if sys.platform.startswith("linux"):
         import ctypes
@@ -162,8 +161,26 @@ def die_with_parent(parent: int | None = None) -> None:
             ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
         except (OSError, AttributeError):
             pass
-    if parent is not None and os.getppid() != parent:
+
+
+def exit_when_orphaned(parent: int, interval: float = 0.5) -> None:
+    """In a pool worker: exit as soon as process ``parent`` is no longer its parent.
+
+    A worker forked while the pool is torn down (the pool replaces a worker
+    that died) would otherwise wait for work forever, holding the run's
+    standard output and error open, so a pipeline never sees them close.
+    Linux's parent-death signal does not serve here: it fires when the
+    *thread* that forked the worker ends, and the pool's own thread forks the
+    replacements and ends at teardown, which would kill a worker that holds
+    the task queue's lock, and the teardown would then wait for that lock.
+    """
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(interval)
         os._exit(1)
+
+    threading.Thread(target=watch, name="gr1split-orphan-watch", daemon=True).start()
 
 
 @contextmanager

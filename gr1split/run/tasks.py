@@ -40,7 +40,7 @@ from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
-    die_with_parent,
+    exit_when_orphaned,
     interrupts_for_the_parent,
     watching,
 )
@@ -97,7 +97,7 @@ class TaskPool:
             self._stack.enter_context(interrupts_for_the_parent())
             self._stack.enter_context(parallel_config(
                 backend="multiprocessing", context=context,
-                initializer=functools.partial(die_with_parent, os.getpid())))
+                initializer=functools.partial(exit_when_orphaned, os.getpid())))
             self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs))
 
     def __exit__(self, *exc) -> None:
