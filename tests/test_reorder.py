@@ -111,10 +111,10 @@ def test_auto_waits_for_growth_past_the_encoding(monkeypatch):
     monkeypatch.setattr(bdd_module, "AUTO_REORDER_GROWTH", 4)
     manager.watch()  # still encoding: only the encoding guard counts
     assert not manager.reordering
-    manager.encoded_nodes = size // 4 + 1  # 4x that is past the size now
+    manager.baseline_nodes = size // 4 + 1  # 4x that is past the size now
     manager.watch()
     assert not manager.reordering
-    manager.encoded_nodes = size // 4 - 1
+    manager.baseline_nodes = size // 4 - 1
     manager.watch()
     assert manager.reordering and manager.bdd.configure()["reordering"]
     del kept
@@ -123,6 +123,6 @@ def test_auto_waits_for_growth_past_the_encoding(monkeypatch):
 def test_never_and_always_ignore_the_growth():
     for reorder, on in (("never", False), ("always", True)):
         manager = make_manager("cudd", reorder=reorder)
-        manager.encoded_nodes = 0
+        manager.baseline_nodes = 0
         manager.watch()
         assert manager.reordering is on

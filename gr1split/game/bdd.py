@@ -82,7 +82,9 @@ class Manager:
     reorder: str = "auto"
     reordering: bool = False
     max_memory: int | None = None  # bytes, as asked for (CUDD only)
-    encoded_nodes: int | None = None  # live nodes when the encoding was done
+    # Live nodes "auto" measures growth from: those the encoding left, plus
+    # results held since (see :meth:`hold_results`).
+    baseline_nodes: int | None = None
     _counted: tuple[float, int] = (float("-inf"), 0)  # (when, live nodes) of the last count
 
 
@@ -125,13 +127,23 @@ class Manager:
 
     def encoding_done(self) -> None:
         """Record the size the encoding left: "auto" measures growth from it."""
-        self.encoded_nodes = self.node_count()
+        self.baseline_nodes = self.node_count()
+
+    def hold_results(self) -> None:
+        """Count the live nodes now as results held, not as growth, for "auto".
+
+        A decomposed synthesis keeps each game's strategy while the next games
+        run (24x24 gridworld: 140,000 live nodes by the last game against
+        16,000 encoded); that is no sign that a game outgrows its encoding,
+        and sifting for it made the run 1.6x slower.
+        """
+        self.baseline_nodes = self.node_count()
 
     def auto_reorder_limit(self) -> int:
         """Live nodes past which "auto" switches dynamic reordering on."""
-        if self.encoded_nodes is None:
+        if self.baseline_nodes is None:
             return AUTO_REORDER_ENCODING_NODES
-        return max(AUTO_REORDER_NODES, AUTO_REORDER_GROWTH * self.encoded_nodes)
+        return max(AUTO_REORDER_NODES, AUTO_REORDER_GROWTH * self.baseline_nodes)
 
     def watch(self) -> None:
         """In "auto" mode, switch dynamic reordering on once the BDDs outgrow the encoding."""

@@ -159,6 +159,8 @@ def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = Fal
     """
     started = time.perf_counter()
     bdd = game.bdd
+    if strategy:
+        game.manager.hold_results()  # the strategies of the games played before
     if which.target is None:
         result = reach(game, bdd.false, keep_rings=strategy, on_ring=on_ring)
         covered = game.initially_winning(result.value, which.init)

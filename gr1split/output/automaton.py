@@ -67,6 +67,11 @@ class StateCodec:
             for k, (name, position, weight) in enumerate(self._weights["'"])
         }
         self._all_next = (1 << len(self._next_bits)) - 1
+        # Caches of :meth:`next_states`: paths per BDD node, completions per
+        # mask of free bits, state tuples per mask of next bits.
+        self._memo: dict[tuple, list[tuple[int, int]]] = {}
+        self._completions: dict[int, list[int]] = {}
+        self._state_of: dict[int, tuple] = {}
 
     @property
     def lows(self) -> list[int]:
@@ -99,47 +104,65 @@ class StateCodec:
         }
 
     def next_states(self, u) -> list[tuple]:
-        """The next states (value tuples) of a BDD over next bits only.
+        """The next states (value tuples) of a BDD over next bits only, in no set order.
 
-        Walks the BDD's paths to TRUE directly (complemented edges flip the
-        value, as in dd's own enumeration) and expands the next bits a path
-        leaves free; it is the hot loop of :func:`enumerate_automaton`.
+        Reads the BDD's paths to TRUE (:meth:`_paths`) and expands the next
+        bits a path leaves free; it is the hot loop of :func:`enumerate_automaton`.
         """
-        found: list[list[int]] = []
-        succ, bits = self.bdd.succ, self._next_bits
+        out = []
+        state_of, completions = self._state_of, self._completions
+        for ones, seen in self._paths(u, True):
+            free = self._all_next & ~seen
+            for extra in completions.get(free) or self._complete(free):
+                mask = ones | extra
+                out.append(state_of.get(mask) or self._typed_state(mask))
+        return out
 
-        def walk(node, value: bool, values: list[int], seen: int) -> None:
-            if node.negated:
-                value = not value
-            name = node.var
-            if name is None:
-                if value:
-                    found.extend(self._free_bits(values, self._all_next & ~seen))
-                return
-            _, low, high = succ(node)
-            position, weight, flag = bits[name]
-            walk(low, value, values, seen | flag)
-            raised = values.copy()
-            raised[position] += weight
-            walk(high, value, raised, seen | flag)
+    def _paths(self, node, value: bool) -> list[tuple[int, int]]:
+        """The paths of ``node`` (negated when not ``value``) to TRUE, as bit masks.
 
-        walk(u, True, self._lows.copy(), 0)
-        for values in found:
-            for position in self._booleans:
-                values[position] = bool(values[position])
-        return [tuple(values) for values in found]
+        A path is ``(ones, seen)``: the next bits it sets to 1 and the next
+        bits it reads. Walks the BDD directly (complemented edges flip the
+        value, as in dd's own enumeration) and remembers the answer per
+        node: the BDDs of successive states share most of their nodes. The
+        paths of a BDD are a disjoint cover of its TRUE assignments, so an
+        answer stays right for the function even if CUDD reorders meanwhile;
+        the memo holds the nodes it keys, so CUDD cannot free and reuse them.
+        """
+        key = (node, value)
+        known = self._memo.get(key)
+        if known is not None:
+            return known
+        if node.negated:
+            value = not value
+        if node.var is None:
+            found = [(0, 0)] if value else []
+        else:
+            _, low, high = self.bdd.succ(node)
+            flag = self._next_bits[node.var][2]
+            found = [(ones, seen | flag) for ones, seen in self._paths(low, value)]
+            found += [(ones | flag, seen | flag) for ones, seen in self._paths(high, value)]
+        self._memo[key] = found
+        return found
 
-    def _free_bits(self, values: list[int], free: int) -> list[list[int]]:
-        """Every completion of ``values`` over the next bits in mask ``free``."""
-        completions = [values]
-        if free:
-            for position, weight, flag in self._next_bits.values():
-                if free & flag:
-                    completions += [
-                        [v + weight if i == position else v for i, v in enumerate(c)]
-                        for c in completions
-                    ]
-        return completions
+    def _complete(self, free: int) -> list[int]:
+        """Every assignment of the next bits in mask ``free``, as masks."""
+        masks = [0]
+        for flag in (1 << k for k in range(len(self._next_bits))):
+            if free & flag:
+                masks += [mask | flag for mask in masks]
+        self._completions[free] = masks
+        return masks
+
+    def _typed_state(self, mask: int) -> tuple:
+        """The value tuple of a full assignment of the next bits, given as a mask."""
+        values = self._lows.copy()
+        for position, weight, flag in self._next_bits.values():
+            if mask & flag:
+                values[position] += weight
+        state = self.typed(values)
+        self._state_of[mask] = state
+        return state
 
 
 def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
@@ -174,7 +197,6 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
         {n: v.domain for n, v in spec.env_vars.items()},
         {n: v.domain for n, v in spec.sys_vars.items()},
     )
-    n_env = len(spec.env_vars)
     goals = plan.goal_states
     index: dict[tuple, int] = {}
 
@@ -201,7 +223,7 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str) -> Au
         for relation, memory_after in plan.moves[memories[done]]:
             for state in next_states(let(current, relation)):
                 successors.append((state, memory_after))
-        successors.sort(key=lambda pair: pair[0][:n_env])
+        successors.sort()  # by input first: one successor per legal input
         automaton.next[done] = [node(s, m) for s, m in successors]
         done += 1
     return automaton
