@@ -41,6 +41,12 @@ SERIAL_BUDGET_SECONDS = 0.25
 # they are estimated (games left times the mean game so far) to take longer
 # than this: with 2 workers that saves about half of it, minus the fixed cost.
 POOL_WORTH_SECONDS = 0.8
+# A spec whose system transitions already take this many BDD nodes plays
+# games past the budget (the 40x40 gridworld: 39,000 nodes, games of 0.4 to
+# 1.5 s; the per-cell 30x30: 54,000, games of 0.25 to 1.1 s; the 24x24
+# ones, 11,000 and 30,000, play games of 0.1 to 0.45 s): its games go to
+# the pool at once, without spending the budget in-process first.
+LARGE_TRANSITIONS_NODES = 35_000
 
 
 def default_jobs() -> int:
@@ -90,7 +96,8 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     that runs past :data:`SERIAL_BUDGET_SECONDS` is cancelled and handed, with
     the rest, to the pool; after each game, the rest go to the pool when
     their estimated time exceeds :data:`POOL_WORTH_SECONDS`. Small specs never
-    start a pool; large ones lose at most the budget. With
+    start a pool; large ones lose at most the budget, and those whose system
+    transitions pass :data:`LARGE_TRANSITIONS_NODES` nothing. With
     ``strategy`` every game played returns its strategy and region;
     ``progress`` hears of every ring (see :mod:`gr1split.run.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
@@ -102,20 +109,23 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     results: list[GameResult] = []
     workers = 1
     position = 0
-    while position < len(chain):
+    hand_over = parallel and len(chain) > 1 and len(game.sys_trans) >= LARGE_TRANSITIONS_NODES
+    while not hand_over and position < len(chain):
         # The last game is never handed over: alone, it is no parallel work.
         handing_over = parallel and position < len(chain) - 1
         over_budget = _after(SERIAL_BUDGET_SECONDS) if handing_over else _never
         result = _play_here(game, states, chain[position], strategy, progress, over_budget)
-        if not result.cancelled:
-            results.append(result)
-            if not result.won:
-                break
-            position += 1
-            left = len(chain) - position
-            mean = sum(r.seconds for r in results) / len(results)
-            if not (parallel and left > 1 and mean * left > POOL_WORTH_SECONDS):
-                continue
+        if result.cancelled:
+            hand_over = True
+            break
+        results.append(result)
+        if not result.won:
+            break
+        position += 1
+        left = len(chain) - position
+        mean = sum(r.seconds for r in results) / len(results)
+        hand_over = parallel and left > 1 and mean * left > POOL_WORTH_SECONDS
+    if hand_over:
         rest = longest_first(game, states, chain[position:])
         if scheduler is not None:
             from gr1split.run.cluster import run_on_cluster
@@ -125,7 +135,6 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
         else:
             workers = min(jobs, len(rest))
             results += _in_pool(game, states, rest, workers, strategy, progress)
-        break
     if any(not r.won and not r.cancelled for r in results):
         blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
         return DecomposedRun(blocking.won, False, results + [blocking], workers)
