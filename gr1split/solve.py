@@ -186,7 +186,8 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
 
         run = solve_decomposed(game, decomposition.states, init,
                                settings.jobs or default_jobs(), strategy=strategy,
-                               progress=progress, scheduler=settings.scheduler)
+                               progress=progress, scheduler=settings.scheduler,
+                               blocking_too=settings.vacuity)
         realizable = run.realizable
         iterations = sum(r.iterations for r in run.results)
         for r in sorted(run.results, key=lambda r: (r.game.target is None, r.game.target)):
@@ -198,9 +199,9 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
                 "iterations": r.iterations,
             })
         workers = run.workers
+        blocking_wins = run.blocking_won
         if not run.chain_holds:
             notes.append("the goal chain fails: the verdict is the blocking game's")
-            blocking_wins = realizable
         if strategy and realizable:
             plan = _decomposed_plan(game, decomposition, run)
     else:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import gr1split
 from gr1split.game.decompose import GameSpec, detect, state_distance
 from gr1split.game.encode import encode_spec
@@ -26,3 +28,25 @@ def test_longest_first_orders_by_goal_distance():
     assert sorted(ordered, key=lambda g: g.target) == chain
     distances = [state_distance(game, states[g.target - 1], states[g.target]) for g in ordered]
     assert distances == sorted(distances, reverse=True)
+
+
+def test_the_blocking_game_beside_the_chain_cancels_nothing(monkeypatch):
+    """With the vacuity test on, the pool plays B beside the chain: B lost is no chain failure."""
+    from gr1split.run import pool
+
+    real_play = pool.play
+
+    def play(game, states, which, **kwargs):
+        if which.target is not None:
+            time.sleep(0.3)  # the chain games end after B
+        return real_play(game, states, which, **kwargs)
+
+    spec = gr1split.load_spec(SPECS / "grid_8x8_n4.yaml")
+    alone = gr1split.check(spec, method="monolithic", jobs=1)
+    monkeypatch.setattr(pool, "SERIAL_BUDGET_SECONDS", 0.0)
+    monkeypatch.setattr(pool, "play", play)  # forked workers inherit the patch
+    result = gr1split.check(spec, jobs=2)
+    assert result.method == "decompose" and result.workers == 2
+    assert result.realizable == alone.realizable is True
+    assert not any(game["cancelled"] for game in result.games)
+    assert result.warnings == alone.warnings

@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 
 import gr1split
 from tests.conftest import CONFORMANCE, conformance_rows
-from tests.explicit import Arena, domain_values
+from tests.explicit import Arena, domain_values, solve
 from tests.randspec import specs
 
 BOOLS = "env_vars: {e: bool}\nsys_vars: {s: bool}\n"
@@ -165,6 +165,20 @@ def test_random_specs_warn_as_brute_force_says(random_spec):
     spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
     for init in ("forall-exists", "all"):
         result = gr1split.check(spec, init=init, method="monolithic", jobs=1)
+        got = {(w.kind, w.section, w.index) for w in result.warnings}
+        assert got == expected_warnings(random_spec, init, result.realizable), init
+
+
+@pytest.mark.usefixtures("eager_pool")
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(specs(singleton_goals=True))
+def test_decomposed_in_the_pool_warns_as_brute_force_says(random_spec):
+    """With 2 jobs the pool plays the blocking game beside the chain for the vacuity test."""
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    _, verdicts = solve(random_spec.game)
+    for init in ("forall-exists", "all"):
+        result = gr1split.check(spec, init=init, method="decompose", jobs=2)
+        assert result.realizable == verdicts[init], init
         got = {(w.kind, w.section, w.index) for w in result.warnings}
         assert got == expected_warnings(random_spec, init, result.realizable), init
 

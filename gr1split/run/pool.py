@@ -65,10 +65,13 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     game, states, cancel, board = _BUILT[key]
     board.start(slot)
     try:
+        # The blocking game runs beside the chain for its verdict alone (see
+        # solve_decomposed); the strategy is built only if the chain fails.
+        strategy = strategy and which.target is not None
         result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set,
                       on_ring=lambda ring: board.ring(slot, ring, game.manager.recent_node_count()))
-        if not result.won and not result.cancelled:
-            cancel.set()
+        if not result.won and not result.cancelled and which.target is not None:
+            cancel.set()  # a chain game lost: the others' answers are not needed
         result.pack()
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
@@ -85,11 +88,12 @@ class DecomposedRun:
     chain_holds: bool
     results: list[GameResult] = field(default_factory=list)
     workers: int = 1  # processes that played the chain games (1: in-process)
+    blocking_won: bool | None = None  # whether B covers the initial condition, if played
 
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                      strategy: bool = False, progress=None,
-                     scheduler: str | None = None) -> DecomposedRun:
+                     scheduler: str | None = None, blocking_too: bool = False) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
     The pool must pay for itself: the chain games start in-process. A game
@@ -101,7 +105,9 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     ``strategy`` every game played returns its strategy and region;
     ``progress`` hears of every ring (see :mod:`gr1split.run.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
-    instead of the local pool.
+    instead of the local pool. ``blocking_too`` (the caller will need B's
+    verdict, as the vacuity test does) plays the blocking game in the local
+    pool too, first, beside the chain games, instead of after them in-process.
     """
     progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
@@ -125,6 +131,7 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
         left = len(chain) - position
         mean = sum(r.seconds for r in results) / len(results)
         hand_over = parallel and left > 1 and mean * left > POOL_WORTH_SECONDS
+    blocking = None
     if hand_over:
         rest = longest_first(game, states, chain[position:])
         if scheduler is not None:
@@ -133,13 +140,19 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
             played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
             results += played
         else:
+            if blocking_too:
+                rest.insert(0, GameSpec(None, init))
             workers = min(jobs, len(rest))
             results += _in_pool(game, states, rest, workers, strategy, progress)
+            if blocking_too:
+                blocking = results.pop(-len(rest))
     if any(not r.won and not r.cancelled for r in results):
-        blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
-        return DecomposedRun(blocking.won, False, results + [blocking], workers)
+        if blocking is None or (strategy and blocking.won and blocking.moves is None):
+            blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
+        return DecomposedRun(blocking.won, False, results + [blocking], workers, blocking.won)
     first = next(r for r in results if r.game.target == 0)
-    return DecomposedRun(bool(first.init_covered), True, results, workers)
+    return DecomposedRun(bool(first.init_covered), True, results, workers,
+                         None if blocking is None else blocking.won)
 
 
 def longest_first(game: SymbolicGame, states: list, chain: list[GameSpec]) -> list[GameSpec]:
