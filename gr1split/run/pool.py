@@ -49,6 +49,12 @@ SERIAL_BUDGET_SECONDS = 0.25
 # they are estimated (games left times the mean game so far) to take longer
 # than this: with 2 workers that saves about half of it, minus the fixed cost.
 POOL_WORTH_SECONDS = 0.8
+# A spec whose system transitions already take this many BDD nodes plays
+# games past the budget (the 40x40 gridworld: 39,000 nodes, games of 0.4 to
+# 1.5 s; the per-cell 30x30: 54,000, games of 0.25 to 1.1 s; the 24x24
+# ones, 11,000 and 30,000, play games of 0.1 to 0.45 s): its games go to
+# the pool at once, without spending the budget in-process first.
+LARGE_TRANSITIONS_NODES = 35_000
 
 
 def default_jobs() -> int:
@@ -67,10 +73,13 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     game, states, cancel, board = _BUILT[key]
     board.start(slot)
     try:
+        # The blocking game runs beside the chain for its verdict alone (see
+        # solve_decomposed); the strategy is built only if the chain fails.
+        strategy = strategy and which.target is not None
         result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set,
                       on_ring=lambda ring: board.ring(slot, ring, game.manager.recent_node_count()))
-        if not result.won and not result.cancelled:
-            cancel.set()
+        if not result.won and not result.cancelled and which.target is not None:
+            cancel.set()  # a chain game lost: the others' answers are not needed
         result.pack()
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
@@ -87,22 +96,26 @@ class DecomposedRun:
     chain_holds: bool
     results: list[GameResult] = field(default_factory=list)
     workers: int = 1  # processes that played the chain games (1: in-process)
+    blocking_won: bool | None = None  # whether B covers the initial condition, if played
 
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                      strategy: bool = False, progress=None,
-                     scheduler: str | None = None) -> DecomposedRun:
+                     scheduler: str | None = None, blocking_too: bool = False) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
     The pool must pay for itself: the chain games start in-process. A game
     that runs past :data:`SERIAL_BUDGET_SECONDS` is cancelled and handed, with
     the rest, to the pool; after each game, the rest go to the pool when
     their estimated time exceeds :data:`POOL_WORTH_SECONDS`. Small specs never
-    start a pool; large ones lose at most the budget. With
+    start a pool; large ones lose at most the budget, and those whose system
+    transitions pass :data:`LARGE_TRANSITIONS_NODES` nothing. With
     ``strategy`` every game played returns its strategy and region;
     ``progress`` hears of every ring (see :mod:`gr1split.run.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
-    instead of the local pool.
+    instead of the local pool. ``blocking_too`` (the caller will need B's
+    verdict, as the vacuity test does) plays the blocking game in the local
+    pool too, first, beside the chain games, instead of after them in-process.
     """
     progress = progress or NoProgress()
     chain = [GameSpec(t, init) for t in range(len(states))]
@@ -110,20 +123,24 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     results: list[GameResult] = []
     workers = 1
     position = 0
-    while position < len(chain):
+    hand_over = parallel and len(chain) > 1 and len(game.sys_trans) >= LARGE_TRANSITIONS_NODES
+    while not hand_over and position < len(chain):
         # The last game is never handed over: alone, it is no parallel work.
         handing_over = parallel and position < len(chain) - 1
         over_budget = _after(SERIAL_BUDGET_SECONDS) if handing_over else _never
         result = _play_here(game, states, chain[position], strategy, progress, over_budget)
-        if not result.cancelled:
-            results.append(result)
-            if not result.won:
-                break
-            position += 1
-            left = len(chain) - position
-            mean = sum(r.seconds for r in results) / len(results)
-            if not (parallel and left > 1 and mean * left > POOL_WORTH_SECONDS):
-                continue
+        if result.cancelled:
+            hand_over = True
+            break
+        results.append(result)
+        if not result.won:
+            break
+        position += 1
+        left = len(chain) - position
+        mean = sum(r.seconds for r in results) / len(results)
+        hand_over = parallel and left > 1 and mean * left > POOL_WORTH_SECONDS
+    blocking = None
+    if hand_over:
         rest = longest_first(game, states, chain[position:])
         if scheduler is not None:
             from gr1split.run.cluster import run_on_cluster
@@ -131,14 +148,19 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
             played, workers = run_on_cluster(game, rest, strategy, scheduler, progress)
             results += played
         else:
+            if blocking_too:
+                rest.insert(0, GameSpec(None, init))
             workers = min(jobs, len(rest))
             results += _in_pool(game, states, rest, workers, strategy, progress)
-        break
+            if blocking_too:
+                blocking = results.pop(-len(rest))
     if any(not r.won and not r.cancelled for r in results):
-        blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
-        return DecomposedRun(blocking.won, False, results + [blocking], workers)
+        if blocking is None or (strategy and blocking.won and blocking.moves is None):
+            blocking = _play_here(game, states, GameSpec(None, init), strategy, progress)
+        return DecomposedRun(blocking.won, False, results + [blocking], workers, blocking.won)
     first = next(r for r in results if r.game.target == 0)
-    return DecomposedRun(bool(first.init_covered), True, results, workers)
+    return DecomposedRun(bool(first.init_covered), True, results, workers,
+                         None if blocking is None else blocking.won)
 
 
 def longest_first(game: SymbolicGame, states: list, chain: list[GameSpec]) -> list[GameSpec]:
