@@ -311,7 +311,10 @@ def test_broken_strategies_agree_with_the_explicit_verifier(tmp_path_factory, ra
         explicit = verify(spec, json.loads(to_json(explicit_automaton(strategy))))
     except SpecError as exc:  # an output outside its domain: the file cannot even hold it
         assert "is not" in str(exc), exc
-        assert not symbolic.ok and symbolic.failed == "safety", symbolic
+        # Symbolically the answer is outside the domains: a broken edge
+        # (safety), or, when the state has no answer inside them, a legal
+        # input left unanswered (inputs). Either way it is rejected.
+        assert not symbolic.ok and symbolic.failed in ("safety", "inputs"), symbolic
         return
     assert symbolic.ok == explicit.ok, (symbolic.problem, explicit.problem)
     event(f"{how}: {'still correct' if symbolic.ok else 'caught by ' + symbolic.failed}")
