@@ -100,7 +100,8 @@ def test_killed_worker_stops_the_run(big_grid, tmp_path):
         lambda process, pids: os.kill(pids[0], signal.SIGKILL),
     )
     assert code == 3, stderr
-    assert "died" in stderr and "game chain" in stderr
+    # the worker may have been playing a chain game or the blocking game (for the vacuity test)
+    assert "died" in stderr and ("game chain" in stderr or "game blocking" in stderr)
     assert "Traceback" not in stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
     assert_no_orphans(workers)

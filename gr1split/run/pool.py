@@ -20,7 +20,10 @@ so that the last one to start is a short one.
 from __future__ import annotations
 
 import os
+import signal
+import threading
 import time
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 
 from gr1split.game.decompose import GameResult, GameSpec, play, state_distance
@@ -190,6 +193,30 @@ def _play_here(game, states, which: GameSpec, strategy: bool, progress,
     return result
 
 
+@contextmanager
+def _ctrl_c_held():
+    """SIGINT held while the pool forks: the workers ignore it, Ctrl-C is the parent's.
+
+    A worker that took the KeyboardInterrupt itself would print a traceback,
+    and one interrupted while it held the task queue's lock would leave the
+    parent's teardown waiting for it; the parent, interrupted, terminates
+    the pool instead. The workers inherit a handler that only notes the
+    signal; the parent raises KeyboardInterrupt once the pool has forked if
+    a Ctrl-C came meanwhile. (Signals can be set on the main thread only.)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
              strategy: bool, progress) -> list[GameResult]:
     """Play ``chain`` in a forked joblib pool, watched for lost workers."""
@@ -203,8 +230,10 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     _BUILT[key] = (game, states, context.Event(), board)
     try:
         with watching(board, progress), parallel_config(backend="multiprocessing",
-                                                        context=context):
-            results = Parallel(n_jobs=jobs)(
+                                                        context=context), ExitStack() as stack:
+            with _ctrl_c_held():  # entering forks the workers, which inherit its handler
+                parallel = stack.enter_context(Parallel(n_jobs=jobs))
+            results = parallel(
                 delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
             )
     finally:
