@@ -100,7 +100,7 @@ def _env_win(game: SymbolicGame, settings: Options):
 
     def on_ring(ring: int) -> None:
         if progress is not None:
-            progress.game("counter-strategy", "Z ring", ring, len(game.bdd))
+            progress.game("counter-strategy", "Z ring", ring, game.manager.recent_node_count())
 
     win = env_winning(game, stop=lambda z: env_wins_initially(game, z, settings.init),
                       on_ring=on_ring, order=guarantee_order(game))

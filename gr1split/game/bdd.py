@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -103,8 +104,18 @@ class Manager:
         return self.bdd.forall(qvars, u | v)
 
     def node_count(self) -> int:
-        """Live nodes in the manager."""
-        count = len(self.bdd)
+        """Live nodes in the manager.
+
+        For CUDD, the live-node count of ``statistics`` (dead nodes cleared
+        first: the same number as ``len``), about ten times cheaper than
+        ``len``, which visits every node (155,000 nodes: 6 ms against 68 ms).
+        """
+        if self.backend == "cudd":
+            with warnings.catch_warnings():  # dd's note on the unit of "mem", unused here
+                warnings.simplefilter("ignore")
+                count = self.bdd.statistics(exact_node_count=True)["n_nodes"]
+        else:
+            count = len(self.bdd)
         self._counted = (time.perf_counter(), count)
         return count
 
@@ -120,6 +131,23 @@ class Manager:
         if self.backend == "cudd":
             assert self.bdd.level_of_var(primed) == self.bdd.level_of_var(current) + 1
             self.bdd.group({current: 2})
+
+    def declare_on_top(self, current: str, primed: str) -> None:
+        """Declare a bit and its next copy (paired) above every variable declared so far.
+
+        CUDD inserts them at level 0 and 1; a BDD that tests them first is a
+        decision over the BDDs below, built without visiting those. The
+        pure-Python manager declares them at the bottom. Declared bits are
+        left where they are.
+        """
+        if current in self.bdd.vars:
+            return
+        if self.backend == "cudd":
+            self.bdd.insert_var(primed, 0)
+            self.bdd.insert_var(current, 0)
+        else:
+            self.bdd.declare(current, primed)
+        self.pair(current, primed)
 
     def set_reordering(self, enabled: bool) -> None:
         self.reordering = enabled

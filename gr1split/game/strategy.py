@@ -77,6 +77,6 @@ def least_output(game: SymbolicGame, relation, bits: list[str]):
     bdd = game.bdd
     for k, name in enumerate(bits):
         bit = bdd.var(name)
-        can_be_zero = bdd.exist(bits[k:], relation & ~bit)
+        can_be_zero = game.manager.and_exists(relation, ~bit, bits[k:])
         relation = relation & (~bit | ~can_be_zero)
     return relation

@@ -20,6 +20,10 @@ into three relations over the game's bits and the memory bits:
 The memory value ``m`` (0 .. count-1) is stored in the bits ``@memory@0 ..``
 (least significant first, a name no spec variable can have), each with a
 next copy ``@memory@k'``; with one memory value there are no memory bits.
+With CUDD they are declared above every other bit, so each relation is a
+decision on the memory over the per-memory BDDs: the union over memory values
+costs a few nodes, not a pass over every move (40x40 gridworld, 10 goals:
+the relations took 8.7 s with the memory bits at the bottom).
 
 :func:`write_symbolic` writes the three BDDs in ``dd``'s JSON dump format
 (what ``dd.cudd.BDD.load`` and ``dd.autoref.BDD.load`` read), node by node
@@ -82,8 +86,7 @@ def build_symbolic(game: SymbolicGame, plan: StrategyPlan, init: str,
     count = len(plan.moves)
     names = memory_bit_names(count)
     for name in reversed(names):
-        bdd.declare(name, name + "'")
-        game.manager.pair(name, name + "'")
+        game.manager.declare_on_top(name, name + "'")
     built = SymbolicStrategy(game, init, method, count, names, bdd.false, bdd.false, bdd.false)
     codec = StateCodec(game)
     goal_cubes = None
@@ -174,27 +177,43 @@ def write_symbolic(strategy: SymbolicStrategy, stream: IO[str]) -> int:
     stream.write("{\n")
     stream.write(f'"gr1split": {json.dumps(header(strategy))}, '
                  f'"level_of_var": {json.dumps(levels)},\n')
-    ids: dict[int, int] = {}
     true = bdd.true
+    false = ~true
+    number_of: dict[int, int] = {}  # a regular node (by its id) -> its number in the file
+    lines: list[str] = []
 
-    def edge(u):
-        if u == true:
-            return "T", 1
-        if u == ~true:
-            return "F", -1
-        negated = bool(u.negated)
-        regular = ~u if negated else u
+    def number(regular) -> int:
+        """The file's number of a regular (uncomplemented) non-constant node, written first."""
         key = int(regular)
-        number = ids.get(key)
-        if number is None:
-            low, _ = edge(regular.low)
-            high, _ = edge(regular.high)
-            number = ids[key] = len(ids) + 2
-            stream.write(f'"{number}": [{regular.level}, {json.dumps(low)}, '
-                         f'{json.dumps(high)}],\n')
-        signed = -number if negated else number
-        return signed, signed
+        found = number_of.get(key)
+        if found is not None:
+            return found
+        level, low, high = bdd.succ(regular)
+        low, high = text(low), text(high)
+        found = number_of[key] = len(number_of) + 2  # numbered after its children
+        lines.append(f'"{found}": [{level}, {low}, {high}],\n')
+        if len(lines) >= 10_000:
+            stream.write("".join(lines))
+            lines.clear()
+        return found
 
-    roots = {name: edge(getattr(strategy, name))[1] for name in ROOTS}
+    def signed(u) -> int:
+        """An edge as the file writes it in "roots": 1, -1, or a signed node number."""
+        if u == true:
+            return 1
+        if u == false:
+            return -1
+        return -number(~u) if u.negated else number(u)
+
+    def text(u) -> str:
+        """An edge inside a node: "T", "F", or a signed node number."""
+        if u == true:
+            return '"T"'
+        if u == false:
+            return '"F"'
+        return str(signed(u))
+
+    roots = {name: signed(getattr(strategy, name)) for name in ROOTS}
+    stream.write("".join(lines))
     stream.write(f'"roots": {json.dumps(roots)}\n}}\n')
-    return len(ids)
+    return len(number_of)

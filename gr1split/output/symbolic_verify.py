@@ -159,6 +159,9 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
     levels = data.get("level_of_var")
     _expect(isinstance(levels, dict) and set(levels) <= known,
             "level_of_var names a bit that is neither the spec's nor the memory's", where)
+    if set(levels) == known and sorted(levels.values()) == list(range(len(known))):
+        # The file's own order: each node read is then one new node, not an ITE.
+        bdd.reorder(levels)
     name_at = {level: name for name, level in levels.items()}
     built: dict[int, object] = {}
 

@@ -395,12 +395,12 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
                 if worker is not None and run and now - last[0] >= RING_REPORT_SECONDS:
                     last[0] = now
                     worker.log_event(TOPIC, {"run": run, "slot": slot, "what": "ring",
-                                             "ring": ring, "nodes": len(game.bdd),
+                                             "ring": ring, "nodes": game.manager.node_count(),
                                              "pid": os.getpid()})
 
             result = play(game, states, which, strategy=strategy, on_ring=on_ring)
             result.pack()
-            nodes = len(game.bdd)
+            nodes = game.manager.node_count()
         except Exception as exc:
             raise GameFailed(f"game {which.name} failed in a worker: "
                              f"{describe_failure(exc)}") from None
