@@ -132,22 +132,19 @@ class Manager:
             assert self.bdd.level_of_var(primed) == self.bdd.level_of_var(current) + 1
             self.bdd.group({current: 2})
 
-    def declare_on_top(self, current: str, primed: str) -> None:
-        """Declare a bit and its next copy (paired) above every variable declared so far.
+    def declare_on_top(self, names: list[str]) -> None:
+        """Declare ``names`` above every variable declared so far, in this order.
 
-        CUDD inserts them at level 0 and 1; a BDD that tests them first is a
-        decision over the BDDs below, built without visiting those. The
-        pure-Python manager declares them at the bottom. Declared bits are
-        left where they are.
+        CUDD inserts them at levels 0, 1, ...: a BDD that tests them first is
+        a decision over the BDDs below, built without visiting those. The
+        pure-Python manager declares them at the bottom. Names already
+        declared are an error.
         """
-        if current in self.bdd.vars:
-            return
         if self.backend == "cudd":
-            self.bdd.insert_var(primed, 0)
-            self.bdd.insert_var(current, 0)
+            for name in reversed(names):
+                self.bdd.insert_var(name, 0)
         else:
-            self.bdd.declare(current, primed)
-        self.pair(current, primed)
+            self.bdd.declare(*names)
 
     def set_reordering(self, enabled: bool) -> None:
         self.reordering = enabled

@@ -85,8 +85,10 @@ def build_symbolic(game: SymbolicGame, plan: StrategyPlan, init: str,
     bdd = game.bdd
     count = len(plan.moves)
     names = memory_bit_names(count)
-    for name in reversed(names):
-        game.manager.declare_on_top(name, name + "'")
+    if names and names[0] not in bdd.vars:  # (declared by an earlier build on this game)
+        game.manager.declare_on_top([bit for name in names for bit in (name, name + "'")])
+        for name in names:
+            game.manager.pair(name, name + "'")
     built = SymbolicStrategy(game, init, method, count, names, bdd.false, bdd.false, bdd.false)
     codec = StateCodec(game)
     goal_cubes = None
