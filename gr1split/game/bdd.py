@@ -103,6 +103,18 @@ class Manager:
             return dd.cudd.or_forall(u, v, qvars)
         return self.bdd.forall(qvars, u | v)
 
+    def restrict(self, u, care):
+        """A BDD equal to ``u`` wherever ``care`` holds, anything elsewhere; usually smaller.
+
+        CUDD's generalized cofactor (``Cudd_bddRestrict``); the pure-Python
+        manager returns ``u`` itself.
+        """
+        if self.backend == "cudd":
+            import dd.cudd
+
+            return dd.cudd.restrict(u, care)
+        return u
+
     def node_count(self) -> int:
         """Live nodes in the manager.
 
