@@ -88,7 +88,7 @@ CONFORMANCE_FILES = sorted(
 ) if CONFORMANCE.is_dir() else []
 
 
-@pytest.mark.skipif(not CONFORMANCE_FILES, reason=f"no conformance suite at {CONFORMANCE}")
+@pytest.mark.conformance
 def test_conformance_specs_through_gr1c_or_slugs():
     """Each conformance spec keeps its verdicts through gr1c (or slugs, where gr1c
     cannot say it: transition goals, negative ranges) and back."""

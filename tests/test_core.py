@@ -140,8 +140,7 @@ UNREALIZABLE = ([r for r in conformance_rows() if r[2] == "unrealizable"]
                 if CONFORMANCE.is_dir() else [])
 
 
-@pytest.mark.skipif(not CONFORMANCE.is_dir(),
-                    reason=f"the conformance suite is not at {CONFORMANCE}")
+@pytest.mark.conformance
 @pytest.mark.parametrize(("name", "init", "verdict"), UNREALIZABLE,
                          ids=[f"{r[0]}[{r[1]}]" for r in UNREALIZABLE])
 def test_conformance_unrealizable_specs_have_a_core(name, init, verdict):

@@ -151,7 +151,7 @@ def test_deadlock_runs_are_shortest_and_forced(random_spec):
     assert arena.moves[k][arena.move_inputs[k].index(x)] == 0  # no legal answer
 
 
-@pytest.mark.skipif(not CONFORMANCE.is_dir(), reason="the conformance suite (../shared) is absent")
+@pytest.mark.conformance
 def test_conformance_unrealizable_specs_get_verifying_counter_strategies():
     checked = 0
     for name, init, verdict in conformance_rows():

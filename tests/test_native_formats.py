@@ -38,19 +38,17 @@ def verdict(path: Path, init: str) -> str:
     return "R" if result.realizable else "U"
 
 
-if NATIVE.is_dir():
-    NATIVE_ROWS = [pytest.param(*row, id=f"{row[0]}[{row[1]}]") for row in table(NATIVE)]
-else:
-    NATIVE_ROWS = [pytest.param(None, None, None, marks=pytest.mark.skip(
-        reason=f"no conformance suite at {NATIVE} (set GR1SPLIT_CONFORMANCE)"))]
+NATIVE_ROWS = ([pytest.param(*row, id=f"{row[0]}[{row[1]}]") for row in table(NATIVE)]
+               if NATIVE.is_dir() else [])
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize(("name", "init", "expected"), NATIVE_ROWS)
 def test_native_file_gets_its_tools_verdict(name, init, expected):
     assert verdict(NATIVE / name, init) == expected
 
 
-@pytest.mark.skipif(not NATIVE.is_dir(), reason=f"no conformance suite at {NATIVE}")
+@pytest.mark.conformance
 def test_native_table_covers_every_file():
     listed = {row[0] for row in table(NATIVE)}
     present = {f"{p.parent.name}/{p.name}" for p in NATIVE.glob("*/*") if p.suffix != ".tsv"}

@@ -38,8 +38,7 @@ SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[
     HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 REALIZABLE = ([(n, i) for n, i, v in conformance_rows() if v == "realizable"]
               if CONFORMANCE.is_dir() else [])
-needs_conformance = pytest.mark.skipif(not CONFORMANCE.is_dir(),
-                                       reason=f"the conformance specs are not at {CONFORMANCE}")
+needs_conformance = pytest.mark.conformance
 
 
 # ------------------------------------------------------------ reading back

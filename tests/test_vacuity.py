@@ -220,8 +220,7 @@ ROWS = ([r for r in conformance_rows() if r[2] == "realizable"]
         if CONFORMANCE.is_dir() else [])
 
 
-@pytest.mark.skipif(not CONFORMANCE.is_dir(),
-                    reason=f"the conformance suite is not at {CONFORMANCE}")
+@pytest.mark.conformance
 @pytest.mark.parametrize(("name", "init", "verdict"), ROWS,
                          ids=[f"{r[0]}[{r[1]}]" for r in ROWS])
 def test_conformance_realizable_specs_raise_only_their_flaws(name, init, verdict):
