@@ -192,7 +192,11 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
         buffer = io.BytesIO()
         write_aiger(symbolic.circuit, buffer, binary)
         check_circuit_matches(spec, init, automaton, buffer.getvalue(), rng)
-        circuit_path = tmp_path / ("c.aig" if binary else "c.aag")
+        if not binary:
+            # The same circuit as the binary one (py-aiger just simulated both);
+            # the symbolic check reads .aag files in the tests below.
+            continue
+        circuit_path = tmp_path / "c.aig"
         circuit_path.write_bytes(buffer.getvalue())
         verdict = verify_symbolic(load_controller(str(circuit_path), spec), init)
         assert verdict.ok, (verdict.problem, verdict.run)
