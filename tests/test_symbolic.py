@@ -192,16 +192,14 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
         buffer = io.BytesIO()
         write_aiger(symbolic.circuit, buffer, binary)
         check_circuit_matches(spec, init, automaton, buffer.getvalue(), rng)
-        if not binary:
-            # The same circuit as the binary one (py-aiger just simulated both);
-            # the symbolic check reads .aag files in the tests below.
-            continue
-        circuit_path = tmp_path / "c.aig"
-        circuit_path.write_bytes(buffer.getvalue())
-        verdict = verify_symbolic(load_controller(str(circuit_path), spec), init)
-        assert verdict.ok, (verdict.problem, verdict.run)
-        if init == "forall-exists":
-            assert verdict.reachable == len(automaton.states)
+    # Both forms hold the same circuit (py-aiger just simulated each); the
+    # symbolic check reads the binary one here, .aag files in the tests below.
+    circuit_path = tmp_path / "c.aig"
+    circuit_path.write_bytes(buffer.getvalue())
+    verdict = verify_symbolic(load_controller(str(circuit_path), spec), init)
+    assert verdict.ok, (verdict.problem, verdict.run)
+    if init == "forall-exists":
+        assert verdict.reachable == len(automaton.states)
 
 
 @needs_conformance

@@ -164,9 +164,6 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
     if set(levels) == known and sorted(levels.values()) == list(range(len(known))):
         # The file's own order: each node read is then one new node, not an ITE.
         bdd.reorder(levels)
-    if set(levels) == known and sorted(levels.values()) == list(range(len(known))):
-        # The file's own order: each node read is then one new node, not an ITE.
-        bdd.reorder(levels)
     name_at = {level: name for name, level in levels.items()}
     built: dict[int, object] = {}
 
