@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from gr1split.errors import RunError
 from gr1split.game.encode import SymbolicGame
 from gr1split.game.strategy import least_output
+from gr1split.output.successors import StateMasks, reached_by_memory, successor_tables
 
 
 class AutomatonTooLarge(RunError):
@@ -197,48 +198,57 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
                         max_nodes: int | None = None) -> Automaton:
     """The automaton of ``plan`` reachable from the initial nodes.
 
-    Raises :class:`AutomatonTooLarge` as soon as it would pass ``max_nodes``
-    nodes (None: no limit), before the nodes fill the memory.
+    The reachable nodes and their edges come from
+    :mod:`gr1split.output.successors` in bulk; the walk here numbers the
+    nodes breadth-first. Raises :class:`AutomatonTooLarge` when there are
+    more than ``max_nodes`` (None: no limit), counted symbolically before any
+    node is listed.
     """
-    codec = StateCodec(game)
-    bdd = game.bdd
+    masks = StateMasks(game)
+    starts = [masks.mask(s) for s in initial_states(game, plan.start, init)]
+    goals = [masks.mask(g) for g in plan.goal_states] if plan.goal_states else None
+    reached = reached_by_memory(game, plan, masks, starts, goals)
+    count = sum(int(game.bdd.count(s, nvars=len(game.state_bits))) for s in reached)
+    if max_nodes is not None and count > max_nodes:
+        raise AutomatonTooLarge(
+            f"the strategy automaton has more than {max_nodes} nodes ({count}; --max-nodes): "
+            "write it symbolically with --format bdd|aiger, or raise --max-nodes"
+        )
+    tables = successor_tables(game, plan, masks, reached)
     spec = game.spec
     automaton = Automaton(
         {n: v.domain for n, v in spec.env_vars.items()},
         {n: v.domain for n, v in spec.sys_vars.items()},
     )
-    goals = plan.goal_states
-    index: dict[tuple, int] = {}
+    index: dict[tuple[int, int], int] = {}
+    node_masks: list[int] = []
 
-    def node(state: tuple, memory: int) -> int:
-        if goals is not None and state == goals[memory]:
+    def node(mask: int, memory: int) -> int:
+        if goals is not None and mask == goals[memory]:
             memory = (memory + 1) % len(goals)
-        key = (state, memory)
-        if key not in index:
-            if len(index) == max_nodes:
-                raise AutomatonTooLarge(
-                    f"the strategy automaton has more than {max_nodes} nodes (--max-nodes): "
-                    "write it symbolically with --format bdd|aiger, or raise --max-nodes"
-                )
-            index[key] = len(automaton.states)
-            automaton.states.append(state)
+        key = (mask, memory)
+        known = index.get(key)
+        if known is None:
+            known = index[key] = len(node_masks)
+            node_masks.append(mask)
+            automaton.states.append(masks.state(mask))
             automaton.memory.append(memory)
             automaton.next.append([])
-        return index[key]
+        return known
 
-    for state in initial_states(game, plan.start, init):
-        automaton.initial.append(node(state, 0))
+    for mask in starts:
+        automaton.initial.append(node(mask, 0))
     done = 0
-    states, memories, let, next_states = (
-        automaton.states, automaton.memory, bdd.let, codec.next_states
-    )
-    while done < len(states):
-        current = codec.assignment(states[done])
-        successors = []
-        for relation, memory_after in plan.moves[memories[done]]:
-            for state in next_states(let(current, relation)):
-                successors.append((state, memory_after))
-        successors.sort()  # by input first: one successor per legal input
-        automaton.next[done] = [node(s, m) for s, m in successors]
+    while done < len(node_masks):
+        source = node_masks[done]
+        moves = tables[automaton.memory[done]]
+        if len(moves) == 1:
+            table, after = moves[0]
+            successors = [(target, after) for target in table.get(source, ())]
+        else:
+            successors = sorted((target, after) for table, after in moves
+                                for target in table.get(source, ()))
+        # In value order, so by input first: one successor per legal input.
+        automaton.next[done] = [node(target, after) for target, after in successors]
         done += 1
     return automaton

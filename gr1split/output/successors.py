@@ -1,0 +1,213 @@
+"""The edges of a strategy's reachable automaton, found in bulk.
+
+:func:`successor_tables` answers, for every node (state, memory) the
+strategy can reach, the states its moves lead to, without a BDD operation
+per node. It first computes, per memory value m, the set ``S_m`` of states
+reached with memory m, as the least fixpoint
+
+    S_m = Init_m ∪ ⋃ { post_R(S_k) split by the goal rule | (R, m) a move of memory k },
+    post_R(S)(s') = ∃s. S(s) ∧ R(s, x', y')   (x'y' renamed to s')
+
+where a successor equal to goal state g_m arrives with memory m⊕1 (the
+decomposed plan's rule, applied once, as :func:`enumerate_automaton` does).
+Then for each move relation R of memory m it reads every path of
+``S_m(s) ∧ R(s, x', y')`` once, as integers whose bits are the state's current
+and next bits, and files each edge under its source state.
+
+Reading a path costs a few integer operations per BDD node on it, shared
+between paths through the same node; one cofactor and one path walk per
+node (the way before) cost about three times as much in Python.
+"""
+
+from __future__ import annotations
+
+from gr1split.game.encode import SymbolicGame
+
+# Successor tables, one per move relation of each memory value, with the
+# memory a move of it leads to: {source mask: [next-state mask, ...]}.
+Tables = list[list[tuple[dict[int, list[int]], int]]]
+
+
+class StateMasks:
+    """States as integers whose order is the value order of the state tuples.
+
+    The first variable's most significant bit is the mask's highest bit, the
+    last variable's least significant bit is bit 0 (a variable holds its
+    value minus its lower bound), so sorting masks sorts states as
+    :class:`~gr1split.output.automaton.Automaton` lists them. For a state
+    bit with flag f, its next copy has flag f << width.
+    """
+
+    def __init__(self, game: SymbolicGame):
+        self.bdd = game.bdd
+        variables = list(game.spec.variables.values())
+        # (variable position, weight, flag) per current bit, least significant flag first.
+        self._bits = []
+        self.flag: dict[str, int] = {}
+        for position in reversed(range(len(variables))):
+            for i, name in enumerate(game.bits[variables[position].name]):
+                flag = 1 << len(self._bits)
+                self._bits.append((position, 1 << i, flag))
+                self.flag[name] = flag
+        self.width = len(self._bits)
+        self.flag.update({name + "'": flag << self.width for name, flag in list(self.flag.items())})
+        self.current_part = (1 << self.width) - 1
+        self._lows = [v.lo or 0 for v in variables]
+        self._booleans = [i for i, v in enumerate(variables) if v.is_bool]
+        self._states: dict[int, tuple] = {}
+
+    def mask(self, values: tuple) -> int:
+        """The mask of a state given as a value tuple."""
+        mask = 0
+        for position, weight, flag in self._bits:
+            if (values[position] - self._lows[position]) & weight:
+                mask |= flag
+        return mask
+
+    def state(self, mask: int) -> tuple:
+        """The value tuple of a state mask (Booleans as bool)."""
+        known = self._states.get(mask)
+        if known is not None:
+            return known
+        values = self._lows.copy()
+        for position, weight, flag in self._bits:
+            if mask & flag:
+                values[position] += weight
+        for position in self._booleans:
+            values[position] = bool(values[position])
+        state = self._states[mask] = tuple(values)
+        return state
+
+    def cube(self, mask: int):
+        """The BDD of the one state ``mask``."""
+        return self.bdd.cube({name: bool(mask & flag) for name, flag in self.flag.items()
+                              if not name.endswith("'")})
+
+
+def reached_by_memory(game: SymbolicGame, plan, masks: StateMasks, initial: list[int],
+                      goal_masks: list[int] | None) -> list:
+    """S_m for every memory m: the states the plan reaches with memory m (module docstring).
+
+    ``initial`` holds the initial states and ``goal_masks`` the goal states
+    g_m (None: no goal rule), as masks.
+    """
+    bdd, manager = game.bdd, game.manager
+    count = len(plan.moves)
+    goals = [masks.cube(g) for g in goal_masks] if goal_masks is not None else None
+    reached = [bdd.false] * count
+    fresh = [bdd.false] * count
+
+    def arrive(states, memory: int) -> None:
+        if goals is not None:
+            at_goal = states & goals[memory]
+            states = states & ~goals[memory]
+            settle(at_goal, (memory + 1) % count)
+        settle(states, memory)
+
+    def settle(states, memory: int) -> None:
+        new = states & ~reached[memory]
+        if new != bdd.false:
+            reached[memory] = reached[memory] | new
+            fresh[memory] = fresh[memory] | new
+
+    for mask in initial:
+        arrive(masks.cube(mask), 0)
+    while any(f != bdd.false for f in fresh):
+        for memory in range(count):
+            frontier, fresh[memory] = fresh[memory], bdd.false
+            if frontier == bdd.false:
+                continue
+            for relation, after in plan.moves[memory]:
+                image = manager.and_exists(frontier, relation, game.state_bits)
+                arrive(bdd.let(game.to_current, image), after)
+    return reached
+
+
+def successor_tables(game: SymbolicGame, plan, masks: StateMasks, reached: list) -> Tables:
+    """Per memory m and move relation R of m: every edge of ``S_m ∧ R``, by source state.
+
+    Each source's targets are listed in value order.
+    """
+    bdd = game.bdd
+    # Build every BDD first: the walk below reads levels, which must not move.
+    walks = [[(reached[m] & relation, after) for relation, after in moves]
+             for m, moves in enumerate(plan.moves)]
+    reader = _PathReader(bdd, masks)
+    tables: Tables = []
+    for per_memory in walks:
+        tables.append([])
+        for edges, after in per_memory:
+            table: dict[int, list[int]] = {}
+            current, width = masks.current_part, masks.width
+            for mask in reader.assignments(edges):
+                table.setdefault(mask & current, []).append(mask >> width)
+            for targets in table.values():
+                targets.sort()  # value order (StateMasks)
+            tables[-1].append((table, after))
+    return tables
+
+
+class _PathReader:
+    """Every satisfying assignment of the state bits of a BDD, as masks (:class:`StateMasks`).
+
+    ``_below(node)`` lists the assignments of the state bits at the node's
+    level and below; a bit a path skips takes both values. The lists are
+    remembered per node, so a node shared by many paths is read once. The
+    memo holds the nodes it keys, so CUDD cannot free and reuse them, and no
+    BDD is built while a reader is in use, so the levels stay put.
+    """
+
+    def __init__(self, bdd, masks: StateMasks):
+        self.bdd = bdd
+        self.levels = len(bdd.vars)
+        flags = [masks.flag.get(bdd.var_at_level(level), 0) for level in range(self.levels)]
+        self.flag_at = flags
+        # The flags of the state bits at each level and below (index levels: none).
+        self.from_level = [0] * (self.levels + 1)
+        for level in range(self.levels - 1, -1, -1):
+            self.from_level[level] = self.from_level[level + 1] | flags[level]
+        self._memo: dict[tuple, list[int]] = {}
+        self._completions: dict[int, list[int]] = {0: [0]}
+
+    def assignments(self, u) -> list[int]:
+        top = self.from_level[0] & ~self.from_level[self._level(u)]
+        return self._expand(self._below(u, True), top)
+
+    def _level(self, node) -> int:
+        return self.levels if node.var is None else node.level
+
+    def _below(self, node, value: bool) -> list[int]:
+        key = (node, value)
+        known = self._memo.get(key)
+        if known is not None:
+            return known
+        if node.negated:
+            value = not value
+        if node.var is None:
+            found = [0] if value else []
+        else:
+            level, low, high = self.bdd.succ(node)
+            inner = self.from_level[level + 1]
+            zeros = self._expand(self._below(low, value),
+                                 inner & ~self.from_level[self._level(low)])
+            ones = self._expand(self._below(high, value),
+                                inner & ~self.from_level[self._level(high)])
+            flag = self.flag_at[level]
+            found = zeros + [mask | flag for mask in ones]
+        self._memo[key] = found
+        return found
+
+    def _expand(self, masks: list[int], free: int) -> list[int]:
+        """``masks`` with the bits of ``free`` set every way."""
+        if not free or not masks:
+            return masks
+        extras = self._completions.get(free)
+        if extras is None:
+            extras = [0]
+            rest = free
+            while rest:
+                flag = rest & -rest
+                rest ^= flag
+                extras += [extra | flag for extra in extras]
+            self._completions[free] = extras
+        return [mask | extra for mask in masks for extra in extras]

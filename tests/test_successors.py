@@ -1,0 +1,97 @@
+"""The bulk enumeration (gr1split.output.successors) against a node-by-node walk."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import gr1split
+from gr1split.output.automaton import (
+    AutomatonTooLarge,
+    StateCodec,
+    enumerate_automaton,
+    initial_states,
+)
+from gr1split.solve import Options, _solve
+from tests.conftest import SPECS
+from tests.randspec import specs
+
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def node_by_node(game, plan, init):
+    """The automaton as a breadth-first walk that cofactors each node's moves and lists them."""
+    codec = StateCodec(game)
+    bdd = game.bdd
+    goals = plan.goal_states
+    index, states, memory, edges = {}, [], [], []
+
+    def node(state, m):
+        if goals is not None and state == goals[m]:
+            m = (m + 1) % len(goals)
+        if (state, m) not in index:
+            index[(state, m)] = len(states)
+            states.append(state)
+            memory.append(m)
+        return index[(state, m)]
+
+    initial = [node(s, 0) for s in initial_states(game, plan.start, init)]
+    done = 0
+    while done < len(states):
+        current = codec.assignment(states[done])
+        successors = []
+        for relation, after in plan.moves[memory[done]]:
+            for picked in bdd.pick_iter(bdd.let(current, relation), care_vars=game.env_next
+                                        + game.sys_next):
+                successors.append((codec.values(picked, True), after))
+        edges.append([node(s, m) for s, m in sorted(successors)])
+        done += 1
+    return states, memory, edges, initial
+
+
+def planned(spec, method, init):
+    _, game, plan, _ = _solve(spec, Options(method=method, init=init, jobs=1, vacuity=False),
+                              strategy=True)
+    return game, plan
+
+
+def assert_same_automaton(spec, method, init):
+    game, plan = planned(spec, method, init)
+    if plan is None:
+        return
+    automaton = enumerate_automaton(game, plan, init)
+    states, memory, edges, initial = node_by_node(game, plan, init)
+    assert automaton.states == states
+    assert automaton.memory == memory
+    assert automaton.next == edges
+    assert automaton.initial == initial
+
+
+@SETTINGS
+@given(specs(), st.sampled_from(["forall-exists", "all"]))
+def test_random_monolithic_plans_enumerate_as_node_by_node(random_spec, init):
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    assert_same_automaton(spec, "monolithic", init)
+
+
+@SETTINGS
+@given(specs(singleton_goals=True), st.sampled_from(["forall-exists", "all"]))
+def test_random_decomposed_plans_enumerate_as_node_by_node(random_spec, init):
+    spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
+    assert_same_automaton(spec, "decompose", init)
+
+
+@pytest.mark.parametrize("name", ["grid_5x5_n2.yaml", "grid_8x8_n4.yaml"])
+@pytest.mark.parametrize("method", ["monolithic", "decompose"])
+def test_bundled_plans_enumerate_as_node_by_node(name, method):
+    assert_same_automaton(gr1split.load_spec(SPECS / name), method, "forall-exists")
+
+
+def test_node_limit_is_the_exact_count():
+    game, plan = planned(gr1split.load_spec(SPECS / "grid_5x5_n2.yaml"), "decompose",
+                         "forall-exists")
+    size = len(enumerate_automaton(game, plan, "forall-exists").states)
+    assert len(enumerate_automaton(game, plan, "forall-exists", max_nodes=size).states) == size
+    with pytest.raises(AutomatonTooLarge, match=f"more than {size - 1} nodes"):
+        enumerate_automaton(game, plan, "forall-exists", max_nodes=size - 1)
