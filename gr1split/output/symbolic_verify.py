@@ -198,8 +198,14 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
 
 
 def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
-    """A manager declaring each state bit with the latch named after it beside it."""
-    manager = make_manager(backend)
+    """A manager declaring each state bit with the latch named after it beside it.
+
+    It never reorders: that order is the one a circuit of ours is checked
+    fastest in, and sifting the closed loop's relation (2.1 million nodes
+    for slugs' fastslow_ICRA, whose loop reaches 568 states) took 140 s of a
+    check that takes 1 s without it.
+    """
+    manager = make_manager(backend, reorder="never")
     for variable in spec.variables.values():
         for i in reversed(range(bit_count(variable))):
             name = bit_name(variable, i)
