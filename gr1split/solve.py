@@ -148,7 +148,8 @@ def synthesize(spec: Spec, max_nodes: int | None = None, **options) -> SynthResu
     """
     settings = Options(**options)
     with guarded_run(settings):
-        result, game, plan, strategy_seconds = _solve(spec, settings, strategy=True)
+        result, game, plan, strategy_seconds = _solve(spec, settings, strategy=True,
+                                                      edges=True, max_nodes=max_nodes)
         if plan is None:
             return SynthResult(result, None, strategy_seconds, 0.0)
         started = time.perf_counter()
@@ -202,8 +203,14 @@ def guarded_run(settings: Options):
             raise RunError(describe_failure(exc)) from None
 
 
-def _solve(spec: Spec, settings: Options, strategy: bool):
-    """Encode, choose the method, solve; with ``strategy`` also plan the strategy."""
+def _solve(spec: Spec, settings: Options, strategy: bool, edges: bool = False,
+           max_nodes: int | None = None):
+    """Encode, choose the method, solve; with ``strategy`` also plan the strategy.
+
+    With ``edges`` the decomposed games also list their modes' edges for the
+    explicit automaton (up to ``max_nodes`` states each), in parallel when
+    the games are.
+    """
     init = settings.init
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
@@ -228,7 +235,8 @@ def _solve(spec: Spec, settings: Options, strategy: bool):
         run = solve_decomposed(game, decomposition.states, init,
                                settings.jobs or default_jobs(), strategy=strategy,
                                progress=progress, scheduler=settings.scheduler,
-                               blocking_too=settings.vacuity)
+                               blocking_too=settings.vacuity, edges=edges,
+                               max_nodes=max_nodes)
         realizable = run.realizable
         iterations = sum(r.iterations for r in run.results)
         for r in sorted(run.results, key=lambda r: (r.game.target is None, r.game.target)):
@@ -291,7 +299,13 @@ def _decomposed_plan(game: SymbolicGame, decomposition: Decomposition, run) -> S
     count = len(decomposition.states)
     moves = [[(by_target[k].moves & legal, k)] for k in range(count)]
     goal_values = [_state_values(game, s) for s in decomposition.states]
-    return StrategyPlan(moves, by_target[0].region, goal_values)
+    listed = [by_target[k].edges for k in range(count)]
+    # The games' own edge tables, unless some mode passed the node limit:
+    # then the plan's exact count decides (a mode's entries may be unreachable).
+    tables = None
+    if all(e is not None and e.table is not None for e in listed):
+        tables = [e.table for e in listed]
+    return StrategyPlan(moves, by_target[0].region, goal_values, tables)
 
 
 def _monolithic_plan(game: SymbolicGame, result) -> StrategyPlan:

@@ -51,7 +51,9 @@ def test_transition_goals_match_explicit(random_spec):
 
 
 @SETTINGS
-@given(specs(singleton_goals=True), st.sampled_from([1, 2]))
+# One example in three plays its games in the pool: each of those forks one
+# (about 0.15 s here), and the pool has its own tests (test_schedule).
+@given(specs(singleton_goals=True), st.sampled_from([1, 1, 2]))
 def test_decomposed_matches_monolithic_and_explicit(random_spec, jobs):
     _, expected = solve(random_spec.game)
     spec = parsed(random_spec, False)

@@ -1,4 +1,9 @@
-"""The bulk enumeration (gr1split.output.successors) against a node-by-node walk."""
+"""The bulk enumeration (gr1split.game.edges) against a node-by-node walk.
+
+Both ways of listing the edges are checked: the plan's reachable sets
+computed after the solve, and the edge tables each decomposed game lists
+where it is played (in-process or in the pool).
+"""
 
 from __future__ import annotations
 
@@ -16,6 +21,8 @@ from gr1split.output.automaton import (
 from gr1split.solve import Options, _solve
 from tests.conftest import SPECS
 from tests.randspec import specs
+
+pytestmark = pytest.mark.usefixtures("eager_pool")
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -50,16 +57,17 @@ def node_by_node(game, plan, init):
     return states, memory, edges, initial
 
 
-def planned(spec, method, init):
-    _, game, plan, _ = _solve(spec, Options(method=method, init=init, jobs=1, vacuity=False),
-                              strategy=True)
+def planned(spec, method, init, edges=False, jobs=1):
+    _, game, plan, _ = _solve(spec, Options(method=method, init=init, jobs=jobs, vacuity=False),
+                              strategy=True, edges=edges)
     return game, plan
 
 
-def assert_same_automaton(spec, method, init):
-    game, plan = planned(spec, method, init)
+def assert_same_automaton(spec, method, init, edges=False, jobs=1):
+    game, plan = planned(spec, method, init, edges, jobs)
     if plan is None:
         return
+    assert (plan.tables is not None) == (edges and plan.goal_states is not None)
     automaton = enumerate_automaton(game, plan, init)
     states, memory, edges, initial = node_by_node(game, plan, init)
     assert automaton.states == states
@@ -76,16 +84,20 @@ def test_random_monolithic_plans_enumerate_as_node_by_node(random_spec, init):
 
 
 @SETTINGS
-@given(specs(singleton_goals=True), st.sampled_from(["forall-exists", "all"]))
-def test_random_decomposed_plans_enumerate_as_node_by_node(random_spec, init):
+@given(specs(singleton_goals=True), st.sampled_from(["forall-exists", "all"]),
+       st.sampled_from([(False, 1), (True, 1), (True, 2)]))
+def test_random_decomposed_plans_enumerate_as_node_by_node(random_spec, init, listing):
     spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
-    assert_same_automaton(spec, "decompose", init)
+    edges, jobs = listing
+    assert_same_automaton(spec, "decompose", init, edges, jobs)
 
 
 @pytest.mark.parametrize("name", ["grid_5x5_n2.yaml", "grid_8x8_n4.yaml"])
-@pytest.mark.parametrize("method", ["monolithic", "decompose"])
-def test_bundled_plans_enumerate_as_node_by_node(name, method):
-    assert_same_automaton(gr1split.load_spec(SPECS / name), method, "forall-exists")
+@pytest.mark.parametrize(("method", "edges", "jobs"), [
+    ("monolithic", False, 1), ("decompose", False, 1), ("decompose", True, 1),
+    ("decompose", True, 2)])
+def test_bundled_plans_enumerate_as_node_by_node(name, method, edges, jobs):
+    assert_same_automaton(gr1split.load_spec(SPECS / name), method, "forall-exists", edges, jobs)
 
 
 def test_node_limit_is_the_exact_count():
@@ -95,3 +107,12 @@ def test_node_limit_is_the_exact_count():
     assert len(enumerate_automaton(game, plan, "forall-exists", max_nodes=size).states) == size
     with pytest.raises(AutomatonTooLarge, match=f"more than {size - 1} nodes"):
         enumerate_automaton(game, plan, "forall-exists", max_nodes=size - 1)
+
+
+def test_a_mode_past_the_limit_leaves_the_count_to_the_plan():
+    spec = gr1split.load_spec(SPECS / "grid_5x5_n2.yaml")
+    _, game, plan, _ = _solve(spec, Options(method="decompose", jobs=1, vacuity=False),
+                              strategy=True, edges=True, max_nodes=3)
+    assert plan.tables is None  # some mode has more than 3 states
+    with pytest.raises(AutomatonTooLarge):
+        enumerate_automaton(game, plan, "forall-exists", max_nodes=3)

@@ -23,9 +23,10 @@ import time
 from dataclasses import dataclass
 
 from gr1split.game.bddio import export, restore
+from gr1split.game.edges import ModeEdges, mode_edges
 from gr1split.game.encode import SymbolicGame
 from gr1split.game.fixpoints import Reach, reach
-from gr1split.game.strategy import choose_moves, ranked_moves
+from gr1split.game.strategy import choose_moves, initial_nodes, ranked_moves
 
 
 @dataclass(frozen=True)
@@ -97,6 +98,10 @@ class GameSpec:
 
     target: int | None
     init: str
+    # With a strategy: also list the edges of the game's mode of the merged
+    # strategy (gr1split.game.edges.mode_edges), up to max_nodes states.
+    edges: bool = False
+    max_nodes: int | None = None
 
     @property
     def name(self) -> str:
@@ -129,6 +134,7 @@ class GameResult:
     cancelled: bool = False  # stopped because another chain game failed
     moves: object | None = None  # the game's strategy M(s, x', y'), when asked for
     region: object | None = None  # the set the strategy covers (the last ring)
+    edges: ModeEdges | None = None  # the mode's edges, when the game spec asks for them
 
     def pack(self) -> None:
         """Make the result fit to leave its process: strategy and region as one node table.
@@ -189,12 +195,28 @@ def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = Fal
         return GameResult(which, False, None, elapsed, result.iterations, True)
     won = result.stopped_early or start_steps.reaches(result.value)
     covered = game.initially_winning(result.value, which.init) if needs_init else None
-    moves = None
+    moves = edges = None
     if strategy and won:
         moves = choose_moves(game, ranked_moves(game, result.rings, target=target))
+        if which.edges:
+            edges = _mode_edges(game, states, which, moves, result.value)
     elapsed = time.perf_counter() - started
     return GameResult(which, won, covered, elapsed, result.iterations, False, moves,
-                      result.value)
+                      result.value, edges)
+
+
+def _mode_edges(game: SymbolicGame, states: list, which: GameSpec, moves, region) -> ModeEdges:
+    """The edges of mode t of the merged strategy, which plays this game's ``moves``.
+
+    The mode is entered at s_(t⊖1), and mode 0 also at the initial states;
+    it is left on arriving at s_t (DESIGN section 4). Entries no play
+    reaches only add edges that the enumeration never visits.
+    """
+    entries = states[which.target - 1]
+    if which.target == 0:
+        entries = entries | initial_nodes(game, region, which.init)
+    return mode_edges(game, moves & game.env_trans, entries, states[which.target],
+                      which.max_nodes)
 
 
 class _StartSteps:

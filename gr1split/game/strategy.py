@@ -80,3 +80,15 @@ def least_output(game: SymbolicGame, relation, bits: list[str]):
         can_be_zero = game.manager.and_exists(relation, ~bit, bits[k:])
         relation = relation & (~bit | ~can_be_zero)
     return relation
+
+
+def initial_nodes(game: SymbolicGame, start, init: str):
+    """The states a strategy over ``start`` starts in (DESIGN section 4).
+
+    ``forall-exists``: for each initial input, the least initial output
+    (value order) with the state in ``start``; ``all``: every state with
+    θe ∧ θs.
+    """
+    if init == "all":
+        return game.env_init & game.sys_init
+    return least_output(game, game.env_init & game.sys_init & start, game.sys_bits_msb_first)

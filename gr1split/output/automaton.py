@@ -15,9 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gr1split.errors import RunError
+from gr1split.game.edges import StateMasks, edge_tables, reached_by_memory
 from gr1split.game.encode import SymbolicGame
-from gr1split.game.strategy import least_output
-from gr1split.output.successors import StateMasks, reached_by_memory, successor_tables
+from gr1split.game.strategy import initial_nodes
 
 
 class AutomatonTooLarge(RunError):
@@ -31,6 +31,9 @@ class StrategyPlan:
     moves: list[list[tuple[object, int]]]  # per memory: (relation, memory after)
     start: object  # states the strategy may start in (with memory 0)
     goal_states: list[tuple] | None = None  # decomposition: arrival moves memory on
+    # Decomposition: per memory k, the edges of mode k as its game listed them
+    # (gr1split.game.edges.mode_edges), when it did.
+    tables: list | None = None
 
 
 @dataclass
@@ -172,49 +175,36 @@ class StateCodec:
 
 
 def initial_states(game: SymbolicGame, start, init: str) -> list[tuple]:
-    """The initial states, in value order.
-
-    ``forall-exists``: for each initial input, the least initial output
-    (value order) inside ``start``; ``all``: every state with θe ∧ θs.
-    """
+    """The initial states (:func:`~gr1split.game.strategy.initial_nodes`), in value order."""
     codec = StateCodec(game)
-    bdd = game.bdd
-    n_env = len(game.spec.env_vars)
-    if init == "all":
-        states = [codec.values(a, False)
-                  for a in bdd.pick_iter(game.env_init & game.sys_init, care_vars=game.state_bits)]
-        return sorted(states)
-    choices = game.sys_init & start
-    out = []
-    for a in bdd.pick_iter(game.env_init, care_vars=game.env_bits):
-        options = least_output(game, bdd.let(a, choices), game.sys_bits_msb_first)
-        picked = bdd.pick(options, care_vars=game.sys_bits)
-        if picked is not None:
-            out.append(codec.values({**a, **picked}, False))
-    return sorted(out, key=lambda s: s[:n_env])
+    nodes = initial_nodes(game, start, init)
+    picked = game.bdd.pick_iter(nodes, care_vars=game.state_bits)
+    return sorted(codec.values(a, False) for a in picked)
 
 
 def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
                         max_nodes: int | None = None) -> Automaton:
     """The automaton of ``plan`` reachable from the initial nodes.
 
-    The reachable nodes and their edges come from
-    :mod:`gr1split.output.successors` in bulk; the walk here numbers the
-    nodes breadth-first. Raises :class:`AutomatonTooLarge` when there are
-    more than ``max_nodes`` (None: no limit), counted symbolically before any
-    node is listed.
+    The edges come in bulk (:mod:`gr1split.game.edges`): from the plan's own
+    tables when its games listed them, else from the reachable sets computed
+    here, whose size is checked before any edge is listed. The walk here
+    numbers the nodes breadth-first. Raises :class:`AutomatonTooLarge` when
+    there are more than ``max_nodes`` nodes (None: no limit).
     """
     masks = StateMasks(game)
     starts = [masks.mask(s) for s in initial_states(game, plan.start, init)]
     goals = [masks.mask(g) for g in plan.goal_states] if plan.goal_states else None
-    reached = reached_by_memory(game, plan, masks, starts, goals)
-    count = sum(int(game.bdd.count(s, nvars=len(game.state_bits))) for s in reached)
-    if max_nodes is not None and count > max_nodes:
-        raise AutomatonTooLarge(
-            f"the strategy automaton has more than {max_nodes} nodes ({count}; --max-nodes): "
-            "write it symbolically with --format bdd|aiger, or raise --max-nodes"
-        )
-    tables = successor_tables(game, plan, masks, reached)
+    if plan.tables is not None:
+        tables = [[(table, memory)] for memory, table in enumerate(plan.tables)]
+    else:
+        reached = reached_by_memory(game, plan.moves, masks, starts, goals)
+        _check_size(sum(int(game.bdd.count(s, nvars=len(game.state_bits))) for s in reached),
+                    max_nodes)
+        tables = []
+        for memory, moves in enumerate(plan.moves):
+            listed = edge_tables(game, masks, [reached[memory] & r for r, _ in moves])
+            tables.append(list(zip(listed, (after for _, after in moves))))
     spec = game.spec
     automaton = Automaton(
         {n: v.domain for n, v in spec.env_vars.items()},
@@ -229,6 +219,7 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
         key = (mask, memory)
         known = index.get(key)
         if known is None:
+            _check_size(len(node_masks) + 1, max_nodes)
             known = index[key] = len(node_masks)
             node_masks.append(mask)
             automaton.states.append(masks.state(mask))
@@ -252,3 +243,11 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
         automaton.next[done] = [node(target, after) for target, after in successors]
         done += 1
     return automaton
+
+
+def _check_size(nodes: int, max_nodes: int | None) -> None:
+    if max_nodes is not None and nodes > max_nodes:
+        raise AutomatonTooLarge(
+            f"the strategy automaton has more than {max_nodes} nodes (--max-nodes): "
+            "write it symbolically with --format bdd|aiger, or raise --max-nodes"
+        )

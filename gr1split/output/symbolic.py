@@ -11,11 +11,11 @@ into three relations over the game's bits and the memory bits:
   rule of DESIGN section 4: reaching goal k with memory k moves it to k⊕1);
   exact on the moves ``strategy`` allows, anything on the others (so it
   reads only the memory and the goal for the decomposed solver);
-- ``initial(s, m)``: the initial nodes. ``forall-exists``: for each input
-  allowed by θe, the least output (value order) allowed by θs inside the
-  winning states, as :func:`~gr1split.output.automaton.initial_states`
-  picks it; ``all``: every state with θe ∧ θs. The memory is 0, moved on by
-  the arrival rule when the state is goal 0 itself.
+- ``initial(s, m)``: the initial nodes
+  (:func:`~gr1split.game.strategy.initial_nodes`). ``forall-exists``: for
+  each input allowed by θe, the least output (value order) allowed by θs
+  inside the winning states; ``all``: every state with θe ∧ θs. The memory
+  is 0, moved on by the arrival rule when the state is goal 0 itself.
 
 The memory value ``m`` (0 .. count-1) is stored in the bits ``@memory@0 ..``
 (least significant first, a name no spec variable can have), each with a
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from typing import IO
 
 from gr1split.game.encode import SymbolicGame
-from gr1split.game.strategy import least_output
+from gr1split.game.strategy import initial_nodes
 from gr1split.output.automaton import StateCodec, StrategyPlan
 
 FORMAT_NAME = "gr1split-symbolic-strategy"
@@ -115,14 +115,9 @@ def build_symbolic(game: SymbolicGame, plan: StrategyPlan, init: str,
             # With one move per memory the move need not be named: the update is
             # exact on the strategy's moves, and what it says elsewhere is never played.
             update |= (here if len(moves) == 1 else move) & arrive(after, True)
-    if init == "all":
-        states = game.env_init & game.sys_init
-    else:
-        states = game.env_init & least_output(game, game.sys_init & plan.start,
-                                              game.sys_bits_msb_first)
     built.strategy = strategy
     built.memory_update = update
-    built.initial = states & arrive(0, False)
+    built.initial = initial_nodes(game, plan.start, init) & arrive(0, False)
     return built
 
 

@@ -101,7 +101,8 @@ class DecomposedRun:
 
 def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
                      strategy: bool = False, progress=None,
-                     scheduler: str | None = None, blocking_too: bool = False) -> DecomposedRun:
+                     scheduler: str | None = None, blocking_too: bool = False,
+                     edges: bool = False, max_nodes: int | None = None) -> DecomposedRun:
     """Decide realizability by the n+1 games, with up to ``jobs`` worker processes.
 
     The pool must pay for itself: the chain games start in-process. A game
@@ -110,7 +111,9 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     their estimated time exceeds :data:`POOL_WORTH_SECONDS`. Small specs never
     start a pool; large ones lose at most the budget, and those whose system
     transitions pass :data:`LARGE_TRANSITIONS_NODES` nothing. With
-    ``strategy`` every game played returns its strategy and region;
+    ``strategy`` every game played returns its strategy and region, and with
+    ``edges`` too the edges of its mode of the merged strategy (up to
+    ``max_nodes`` states), listed where the game is played;
     ``progress`` hears of every ring (see :mod:`gr1split.run.progress`). With a
     ``scheduler`` address the games past the budget go to that Dask cluster
     instead of the local pool. ``blocking_too`` (the caller will need B's
@@ -118,7 +121,7 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
     pool too, first, beside the chain games, instead of after them in-process.
     """
     progress = progress or NoProgress()
-    chain = [GameSpec(t, init) for t in range(len(states))]
+    chain = [GameSpec(t, init, edges, max_nodes) for t in range(len(states))]
     parallel = jobs > 1 or scheduler is not None
     results: list[GameResult] = []
     workers = 1

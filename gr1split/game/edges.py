@@ -1,31 +1,33 @@
 """The edges of a strategy's reachable automaton, found in bulk.
 
-:func:`successor_tables` answers, for every node (state, memory) the
-strategy can reach, the states its moves lead to, without a BDD operation
-per node. It first computes, per memory value m, the set ``S_m`` of states
-reached with memory m, as the least fixpoint
-
-    S_m = Init_m ∪ ⋃ { post_R(S_k) split by the goal rule | (R, m) a move of memory k },
-    post_R(S)(s') = ∃s. S(s) ∧ R(s, x', y')   (x'y' renamed to s')
-
-where a successor equal to goal state g_m arrives with memory m⊕1 (the
-decomposed plan's rule, applied once, as :func:`enumerate_automaton` does).
-Then for each move relation R of memory m it reads every path of
-``S_m(s) ∧ R(s, x', y')`` once, as integers whose bits are the state's current
-and next bits, and files each edge under its source state.
-
+An edge table answers, for every state of a set S, the states a move
+relation M(s, x', y') leads to from it: it reads every path of
+``S(s) ∧ M(s, x', y')`` once, as integers whose bits are the state's current
+and next bits (:class:`StateMasks`), and files each edge under its source.
 Reading a path costs a few integer operations per BDD node on it, shared
 between paths through the same node; one cofactor and one path walk per
-node (the way before) cost about three times as much in Python.
+state (the way before) cost about three times as much in Python.
+
+The sets S come from forward fixpoints over the strategy, with
+post_M(S)(s') = ∃s. S(s) ∧ M(s, x', y') (x'y' renamed to s'):
+
+- :func:`reached_by_memory`, for any plan of moves with memory: per memory
+  value m, the states reached with memory m, where a successor equal to goal
+  state g_m arrives with memory m⊕1 (the decomposed plan's rule, applied
+  once, as the enumeration does);
+- :func:`mode_edges`, for one memory value of the decomposed plan, played
+  wherever its game is played (a worker, in parallel with the others):
+  S = μS. E ∪ (post_M(S) ∖ {g}), from its entry states E, never leaving
+  through its goal g.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from gr1split.game.encode import SymbolicGame
 
-# Successor tables, one per move relation of each memory value, with the
-# memory a move of it leads to: {source mask: [next-state mask, ...]}.
-Tables = list[list[tuple[dict[int, list[int]], int]]]
+EdgeTable = dict[int, list[int]]  # source mask: next-state masks, in value order
 
 
 class StateMasks:
@@ -49,6 +51,7 @@ class StateMasks:
                 flag = 1 << len(self._bits)
                 self._bits.append((position, 1 << i, flag))
                 self.flag[name] = flag
+        self.names = list(self.flag)
         self.width = len(self._bits)
         self.flag.update({name + "'": flag << self.width for name, flag in list(self.flag.items())})
         self.current_part = (1 << self.width) - 1
@@ -80,19 +83,25 @@ class StateMasks:
 
     def cube(self, mask: int):
         """The BDD of the one state ``mask``."""
-        return self.bdd.cube({name: bool(mask & flag) for name, flag in self.flag.items()
-                              if not name.endswith("'")})
+        return self.bdd.cube({name: bool(mask & self.flag[name]) for name in self.names})
 
 
-def reached_by_memory(game: SymbolicGame, plan, masks: StateMasks, initial: list[int],
+def post(game: SymbolicGame, states, relation):
+    """post_M(S): the states one move of ``relation`` leads to from ``states``."""
+    image = game.manager.and_exists(states, relation, game.state_bits)
+    return game.bdd.let(game.to_current, image)
+
+
+def reached_by_memory(game: SymbolicGame, moves: list, masks: StateMasks, initial: list[int],
                       goal_masks: list[int] | None) -> list:
-    """S_m for every memory m: the states the plan reaches with memory m (module docstring).
+    """Per memory m, the states reached with memory m (module docstring).
 
-    ``initial`` holds the initial states and ``goal_masks`` the goal states
-    g_m (None: no goal rule), as masks.
+    ``moves`` holds per memory its (relation, memory after) pairs, as a
+    strategy plan does; ``initial`` the initial states and ``goal_masks``
+    the goal states g_m (None: no goal rule), as masks.
     """
-    bdd, manager = game.bdd, game.manager
-    count = len(plan.moves)
+    bdd = game.bdd
+    count = len(moves)
     goals = [masks.cube(g) for g in goal_masks] if goal_masks is not None else None
     reached = [bdd.false] * count
     fresh = [bdd.false] * count
@@ -117,33 +126,53 @@ def reached_by_memory(game: SymbolicGame, plan, masks: StateMasks, initial: list
             frontier, fresh[memory] = fresh[memory], bdd.false
             if frontier == bdd.false:
                 continue
-            for relation, after in plan.moves[memory]:
-                image = manager.and_exists(frontier, relation, game.state_bits)
-                arrive(bdd.let(game.to_current, image), after)
+            for relation, after in moves[memory]:
+                arrive(post(game, frontier, relation), after)
     return reached
 
 
-def successor_tables(game: SymbolicGame, plan, masks: StateMasks, reached: list) -> Tables:
-    """Per memory m and move relation R of m: every edge of ``S_m ∧ R``, by source state.
+@dataclass
+class ModeEdges:
+    """The edges of one memory value: its states and, unless there are too many, the table."""
 
-    Each source's targets are listed in value order.
+    states: int  # |S|
+    table: EdgeTable | None  # None: more than the limit asked for
+
+
+def mode_edges(game: SymbolicGame, relation, entries, goal, max_states: int | None) -> ModeEdges:
+    """S = μS. E ∪ (post_M(S) ∖ {g}) and the edge table of S ∧ M (module docstring).
+
+    ``entries`` E and ``goal`` g are BDDs of states; past ``max_states``
+    states (None: no limit) the table is not built.
     """
     bdd = game.bdd
-    # Build every BDD first: the walk below reads levels, which must not move.
-    walks = [[(reached[m] & relation, after) for relation, after in moves]
-             for m, moves in enumerate(plan.moves)]
-    reader = _PathReader(bdd, masks)
-    tables: Tables = []
-    for per_memory in walks:
-        tables.append([])
-        for edges, after in per_memory:
-            table: dict[int, list[int]] = {}
-            current, width = masks.current_part, masks.width
-            for mask in reader.assignments(edges):
-                table.setdefault(mask & current, []).append(mask >> width)
-            for targets in table.values():
-                targets.sort()  # value order (StateMasks)
-            tables[-1].append((table, after))
+    reached = frontier = entries
+    while frontier != bdd.false:
+        frontier = post(game, frontier, relation) & ~goal & ~reached
+        reached = reached | frontier
+    count = int(bdd.count(reached, nvars=len(game.state_bits)))
+    if max_states is not None and count > max_states:
+        return ModeEdges(count, None)
+    return ModeEdges(count, edge_tables(game, StateMasks(game), [reached & relation])[0])
+
+
+def edge_tables(game: SymbolicGame, masks: StateMasks, relations: list) -> list[EdgeTable]:
+    """The edge table of each relation (over s, x', y'), its sources' targets in value order.
+
+    Each walk reads the levels when it starts; it builds no BDD, so CUDD
+    cannot reorder under it.
+    """
+    tables = []
+    current, width = masks.current_part, masks.width
+    for relation in relations:
+        table: EdgeTable = {}
+        # A reader a relation: its memo is the walk's memory (about 20
+        # integers an edge), and different relations share few nodes.
+        for mask in _PathReader(game.bdd, masks).assignments(relation):
+            table.setdefault(mask & current, []).append(mask >> width)
+        for targets in table.values():
+            targets.sort()  # value order (StateMasks)
+        tables.append(table)
     return tables
 
 
