@@ -210,17 +210,18 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
         {n: v.domain for n, v in spec.env_vars.items()},
         {n: v.domain for n, v in spec.sys_vars.items()},
     )
-    index: dict[tuple[int, int], int] = {}
+    # Per memory value, the node of each state mask seen with it.
+    index: list[dict[int, int]] = [{} for _ in plan.moves]
     node_masks: list[int] = []
 
     def node(mask: int, memory: int) -> int:
+        """The node (mask, memory) reached by a move into ``mask`` that keeps ``memory``."""
         if goals is not None and mask == goals[memory]:
             memory = (memory + 1) % len(goals)
-        key = (mask, memory)
-        known = index.get(key)
+        known = index[memory].get(mask)
         if known is None:
             _check_size(len(node_masks) + 1, max_nodes)
-            known = index[key] = len(node_masks)
+            known = index[memory][mask] = len(node_masks)
             node_masks.append(mask)
             automaton.states.append(masks.state(mask))
             automaton.memory.append(memory)
@@ -235,12 +236,13 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
         moves = tables[automaton.memory[done]]
         if len(moves) == 1:
             table, after = moves[0]
-            successors = [(target, after) for target in table.get(source, ())]
+            successors = table.get(source, ())
+            # In value order, so by input first: one successor per legal input.
+            automaton.next[done] = [node(target, after) for target in successors]
         else:
             successors = sorted((target, after) for table, after in moves
                                 for target in table.get(source, ()))
-        # In value order, so by input first: one successor per legal input.
-        automaton.next[done] = [node(target, after) for target, after in successors]
+            automaton.next[done] = [node(target, after) for target, after in successors]
         done += 1
     return automaton
 
