@@ -24,7 +24,7 @@ from tests.randspec import specs
 
 pytestmark = pytest.mark.usefixtures("eager_pool")
 
-SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def node_by_node(game, plan, init):

@@ -226,8 +226,12 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     game = SymbolicGame(spec, _circuit_order(spec, latch_of, backend))
     bdd = game.bdd
     latches = [f"{LATCH_PREFIX}{k}" for k in range(len(circuit.latches))]
-    for name in reversed(latches):
-        bdd.declare(name, name + "'")
+    # The other latches (a memory) go above every state bit: a circuit that
+    # decides on its memory first (gr1split's do) is rebuilt there without
+    # visiting the state bits below (40x40 gridworld: at the bottom, building
+    # the gates' BDDs alone took over 600 s).
+    others = [name for name in latches if name not in bdd.vars]
+    game.manager.declare_on_top([b for name in others for b in (name, name + "'")])
     _expect(sorted(n or "" for n in circuit.input_names) == sorted(game.env_bits),
             f"the circuit's inputs must be named by the environment's bits {game.env_bits}",
             where)
