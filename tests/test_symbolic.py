@@ -25,7 +25,12 @@ from gr1split.game.strategy import least_output
 from gr1split.output.aiger_format import read_aiger, write_aiger
 from gr1split.output.automaton import Automaton
 from gr1split.output.symbolic import write_symbolic
-from gr1split.output.symbolic_verify import load_controller, verify_symbolic
+from gr1split.output.symbolic_verify import (
+    _ClosedLoop,
+    _without_copies,
+    load_controller,
+    verify_symbolic,
+)
 from gr1split.output.verify import verify
 from gr1split.output.writers import to_json
 from gr1split.solve import synthesize, synthesize_symbolic
@@ -366,6 +371,35 @@ def test_hand_broken_circuits_are_caught(tmp_path, run_cli):
         assert not verdict.ok and verdict.failed in failed, verdict
         code, out, _ = run_cli("verify", str(GRID), str(path))
         assert code == 1 and out.startswith("violation:") and "step 0:" in out
+
+
+def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
+    """The liveness check leaves out latches named after state bits when they
+    equal those bits on every reachable state; a misnamed latch keeps the full loop."""
+    spec = gr1split.load_spec(GRID)
+    lines = aag_lines(spec)
+    symbols = [i for i, line in enumerate(lines) if line.startswith("l")]
+    state = next(i for i in symbols if " state:" in lines[i])
+    other = next(i for i in symbols if " state:" not in lines[i])
+    swapped = lines.copy()
+    swapped[state] = lines[state].split()[0] + " " + lines[other].split(" ", 1)[1]
+    swapped[other] = lines[other].split()[0] + " " + lines[state].split(" ", 1)[1]
+    counts = []
+    for name, text, dropped in (("ours.aag", lines, True), ("swapped.aag", swapped, False)):
+        path = tmp_path / name
+        path.write_text("\n".join(text) + "\n")
+        controller = load_controller(str(path), spec)
+        loop = _ClosedLoop(controller)
+        rings = loop.rings(controller.initial & controller.game.env_init)
+        reached = controller.game.bdd.false
+        for ring in rings:
+            reached |= ring
+        lean, _, _ = _without_copies(loop, reached)
+        assert (len(lean.controller.bits) < len(controller.bits)) == dropped, name
+        verdict = verify_symbolic(controller)
+        assert verdict.ok, (name, verdict.problem)
+        counts.append(verdict.reachable)
+    assert counts[0] == counts[1]
 
 
 # ------------------------------------------------------------ the files and the CLI

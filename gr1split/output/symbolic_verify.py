@@ -81,6 +81,8 @@ class Controller:
     chooses_output: bool  # a circuit: it picks the first output itself
     shown: list[tuple[str, list[str]]]  # (name, bits LSB first) to show of c
     notes: list[str] = field(default_factory=list)
+    # Own bits named after a state bit (a circuit's latch "state:BIT"): BIT by bit.
+    copies: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -261,7 +263,8 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     initial = bdd.let(to_current, first)
     shown = [(name, [bit]) for name, bit in zip(latch_names, latches)
              if not name.startswith("state:")]
-    return Controller(game, latches, initial, step, True, shown)
+    copies = {f"{LATCH_PREFIX}{k}": name for name, k in latch_of.items()}
+    return Controller(game, latches, initial, step, True, shown, copies=copies)
 
 
 def _resolve(var: int, gates: dict, value: dict, bdd) -> None:
@@ -368,10 +371,42 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists") -> Symb
         rings = loop.rings(played)
         reached = reduce(lambda a, b: a | b, rings, false)
         _inputs_and_safety(loop, reached)
-        _liveness(loop, reached)
+        lean, lean_reached, same = _without_copies(loop, reached)
+        try:
+            _liveness(lean, lean_reached)
+        except _Violation as v:
+            raise _Violation(v.failed, v.problem, v.bad & same) from None
     except _Violation as v:
         return SymbolicVerdict(False, v.failed, v.problem, loop.run_to(rings, v.bad), 0)
     return SymbolicVerdict(True, None, None, [], int(bdd.count(reached, nvars=len(loop.current))))
+
+
+def _without_copies(loop: _ClosedLoop, reached):
+    """The loop without the controller's copies of state bits, when they are copies.
+
+    If every reachable (s, c) has each copy bit equal to the state bit it is
+    named after, a reachable pair is fixed by its other parts, and the loop
+    over those (the copies replaced by their bits in the step) has the same
+    runs from the reachable states: the liveness check can run there, with
+    half the variables of a circuit's loop. Returns that loop, its reachable
+    states and the equality (to carry a violation back); or the loop itself
+    when some copy differs, or there are none.
+    """
+    controller, bdd = loop.controller, loop.bdd
+    same = same_next = bdd.true
+    for copy, bit in controller.copies.items():
+        same &= bdd.apply("equiv", bdd.var(copy), bdd.var(bit))
+        same_next &= bdd.apply("equiv", bdd.var(copy + "'"), bdd.var(bit + "'"))
+    if not controller.copies or reached & ~same != bdd.false:
+        return loop, reached, bdd.true
+    manager = controller.game.manager
+    copies = list(controller.copies)
+    step = manager.and_exists(controller.step, same & same_next,
+                              copies + [c + "'" for c in copies])
+    lean = Controller(controller.game, [b for b in controller.bits if b not in controller.copies],
+                      manager.and_exists(controller.initial, same, copies), step,
+                      controller.chooses_output, controller.shown, controller.notes)
+    return _ClosedLoop(lean), manager.and_exists(reached, same, copies), same
 
 
 def _initial(loop: _ClosedLoop, played, init: str) -> None:
