@@ -64,8 +64,10 @@ def test_random_strategies_verify(random_spec, init):
 
 
 @SETTINGS
+# One example in three plays in the pool (each of those forks one; the pool's
+# own tests are in test_schedule, the listing of edges in test_successors).
 @given(specs(singleton_goals=True), st.sampled_from(["forall-exists", "all"]),
-       st.sampled_from([1, 2]))
+       st.sampled_from([1, 1, 2]))
 def test_random_decomposed_strategies_verify(random_spec, init, jobs):
     _, expected = solve(random_spec.game)
     spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
