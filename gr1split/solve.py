@@ -302,9 +302,7 @@ def _decomposed_plan(game: SymbolicGame, decomposition: Decomposition, run) -> S
     listed = [by_target[k].edges for k in range(count)]
     # The games' own edge tables, unless some mode passed the node limit:
     # then the plan's exact count decides (a mode's entries may be unreachable).
-    tables = None
-    if all(e is not None and e.table is not None for e in listed):
-        tables = [e.table for e in listed]
+    tables = listed if all(table is not None for table in listed) else None
     return StrategyPlan(moves, by_target[0].region, goal_values, tables)
 
 

@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass
 
 from gr1split.game.bddio import export, restore
-from gr1split.game.edges import ModeEdges, mode_edges
+from gr1split.game.edges import EdgeTable, mode_edges
 from gr1split.game.encode import SymbolicGame
 from gr1split.game.fixpoints import Reach, reach
 from gr1split.game.strategy import choose_moves, initial_nodes, ranked_moves
@@ -134,7 +134,8 @@ class GameResult:
     cancelled: bool = False  # stopped because another chain game failed
     moves: object | None = None  # the game's strategy M(s, x', y'), when asked for
     region: object | None = None  # the set the strategy covers (the last ring)
-    edges: ModeEdges | None = None  # the mode's edges, when the game spec asks for them
+    # The mode's edges, when the game spec asks for them and they are few enough.
+    edges: EdgeTable | None = None
 
     def pack(self) -> None:
         """Make the result fit to leave its process: strategy and region as one node table.
@@ -205,7 +206,8 @@ def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = Fal
                       result.value, edges)
 
 
-def _mode_edges(game: SymbolicGame, states: list, which: GameSpec, moves, region) -> ModeEdges:
+def _mode_edges(game: SymbolicGame, states: list, which: GameSpec, moves,
+                region) -> EdgeTable | None:
     """The edges of mode t of the merged strategy, which plays this game's ``moves``.
 
     The mode is entered at s_(t⊖1), and mode 0 also at the initial states;

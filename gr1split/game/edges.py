@@ -23,8 +23,6 @@ post_M(S)(s') = ∃s. S(s) ∧ M(s, x', y') (x'y' renamed to s'):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from gr1split.game.encode import SymbolicGame
 
 EdgeTable = dict[int, list[int]]  # source mask: next-state masks, in value order
@@ -131,29 +129,21 @@ def reached_by_memory(game: SymbolicGame, moves: list, masks: StateMasks, initia
     return reached
 
 
-@dataclass
-class ModeEdges:
-    """The edges of one memory value: its states and, unless there are too many, the table."""
-
-    states: int  # |S|
-    table: EdgeTable | None  # None: more than the limit asked for
-
-
-def mode_edges(game: SymbolicGame, relation, entries, goal, max_states: int | None) -> ModeEdges:
+def mode_edges(game: SymbolicGame, relation, entries, goal,
+               max_states: int | None) -> EdgeTable | None:
     """S = μS. E ∪ (post_M(S) ∖ {g}) and the edge table of S ∧ M (module docstring).
 
-    ``entries`` E and ``goal`` g are BDDs of states; past ``max_states``
-    states (None: no limit) the table is not built.
+    ``entries`` E and ``goal`` g are BDDs of states. Past ``max_states``
+    states (None: no limit) there is no table: None.
     """
     bdd = game.bdd
     reached = frontier = entries
     while frontier != bdd.false:
         frontier = post(game, frontier, relation) & ~goal & ~reached
         reached = reached | frontier
-    count = int(bdd.count(reached, nvars=len(game.state_bits)))
-    if max_states is not None and count > max_states:
-        return ModeEdges(count, None)
-    return ModeEdges(count, edge_tables(game, StateMasks(game), [reached & relation])[0])
+    if max_states is not None and bdd.count(reached, nvars=len(game.state_bits)) > max_states:
+        return None
+    return edge_tables(game, StateMasks(game), [reached & relation])[0]
 
 
 def edge_tables(game: SymbolicGame, masks: StateMasks, relations: list) -> list[EdgeTable]:

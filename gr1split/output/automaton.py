@@ -233,16 +233,10 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
     done = 0
     while done < len(node_masks):
         source = node_masks[done]
-        moves = tables[automaton.memory[done]]
-        if len(moves) == 1:
-            table, after = moves[0]
-            successors = table.get(source, ())
-            # In value order, so by input first: one successor per legal input.
-            automaton.next[done] = [node(target, after) for target in successors]
-        else:
-            successors = sorted((target, after) for table, after in moves
-                                for target in table.get(source, ()))
-            automaton.next[done] = [node(target, after) for target, after in successors]
+        # In value order, so by input first: one successor per legal input.
+        successors = sorted((target, after) for table, after in tables[automaton.memory[done]]
+                            for target in table.get(source, ()))
+        automaton.next[done] = [node(target, after) for target, after in successors]
         done += 1
     return automaton
 
