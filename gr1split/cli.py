@@ -381,7 +381,8 @@ def check(specs, spec_format, quiet, verbose, as_json, explain, junit, expect_fr
         )
     report.info(
         f"{result.method}: {'realizable' if result.realizable else 'unrealizable'} in "
-        f"{result.seconds:.3f} s (encode {result.encode_seconds:.3f} s, "
+        f"{result.seconds:.3f} s (backend {result.backend_seconds:.3f} s, "
+        f"encode {result.encode_seconds:.3f} s, "
         f"solve {result.solve_seconds:.3f} s, {result.bdd_nodes} BDD nodes)"
     )
     out = result.to_json()
@@ -494,7 +495,7 @@ def synth(specs, spec_format, quiet, verbose, output, output_format, max_nodes, 
         writers.write(result.automaton, fmt, stream)
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
-        f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
+        f"solve {_solve_seconds(result.check):.3f} s, "
         f"strategy {result.strategy_seconds:.3f} s, "
         f"enumerate {result.enumerate_seconds:.3f} s, "
         f"write {time.perf_counter() - started:.3f} s"
@@ -564,6 +565,11 @@ def _refuse_a_directory(output: str | None) -> None:
         click.Path(dir_okay=False, allow_dash=True).convert(output, param, context)
 
 
+def _solve_seconds(check) -> float:
+    """A check's time to its verdict: backend start, encoding and solving."""
+    return check.backend_seconds + check.encode_seconds + check.solve_seconds
+
+
 def _report_synth(report: Reporter, spec: str, check, unrealizable: bool) -> None:
     """The warnings and notes of a synthesis; exit 1 when there is no strategy to write."""
     for warning in check.warnings:
@@ -587,7 +593,7 @@ def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
                     report, spec, spec_format, options)
     _report_synth(report, spec, result.check, result.strategy is None)
     started = time.perf_counter()
-    timings = (f"solve {result.check.encode_seconds + result.check.solve_seconds:.3f} s, "
+    timings = (f"solve {_solve_seconds(result.check):.3f} s, "
                f"strategy {result.strategy_seconds:.3f} s")
     if fmt == "bdd":
         from gr1split.output.symbolic import write_symbolic

@@ -13,8 +13,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from gr1split.errors import Location, RunError, SpecError
+from gr1split.game.bdd import make_manager
 from gr1split.game.decompose import Decomposition, detect
-from gr1split.game.encode import SymbolicGame, encode_spec
+from gr1split.game.encode import SymbolicGame
 from gr1split.game.strategy import choose_moves, ranked_moves
 from gr1split.lang.spec import Spec
 from gr1split.output.automaton import Automaton, StateCodec, StrategyPlan, enumerate_automaton
@@ -35,8 +36,8 @@ class CheckResult:
 
     realizable: bool
     method: str
-    seconds: float  # the whole check: encoding and solving
-    encode_seconds: float
+    seconds: float  # the whole check: backend start, encoding and solving
+    encode_seconds: float  # the spec's formulas as BDDs, and the singleton detection
     solve_seconds: float
     variables: dict[str, str | list[int]]
     bdd_nodes: int
@@ -48,6 +49,8 @@ class CheckResult:
     notes: list[str] = field(default_factory=list)
     warnings: list = field(default_factory=list)  # gr1split.game.vacuity.Vacuity
     vacuity_seconds: float = 0.0  # the vacuity tests, after the check
+    # Loading the BDD package (dd) and starting its manager: start-up, not encoding.
+    backend_seconds: float = 0.0
 
     def to_json(self) -> dict:
         """The ``--json`` object of ``gr1split check``."""
@@ -55,6 +58,7 @@ class CheckResult:
             "realizable": self.realizable,
             "method": self.method,
             "seconds": round(self.seconds, 6),
+            "backend_seconds": round(self.backend_seconds, 6),
             "encode_seconds": round(self.encode_seconds, 6),
             "solve_seconds": round(self.solve_seconds, 6),
             "variables": self.variables,
@@ -216,8 +220,9 @@ def _solve(spec: Spec, settings: Options, strategy: bool, edges: bool = False,
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
     progress = settings.progress or NoProgress()
     started = time.perf_counter()
-    game = encode_spec(spec, bdd=settings.bdd, reorder=settings.reorder,
-                  max_memory=settings.max_memory)
+    manager = make_manager(settings.bdd, settings.max_memory, settings.reorder)
+    backend_ready = time.perf_counter()
+    game = SymbolicGame(spec, manager)
     notes = []
     if game.manager.fell_back:
         notes.append("dd.cudd is not available: using the slower dd.autoref backend")
@@ -273,7 +278,8 @@ def _solve(spec: Spec, settings: Options, strategy: bool, edges: bool = False,
         realizable=realizable,
         method=chosen,
         seconds=finished - started,
-        encode_seconds=encoded - started,
+        backend_seconds=backend_ready - started,
+        encode_seconds=encoded - backend_ready,
         solve_seconds=finished - encoded - strategy_seconds,
         variables={name: v.domain for name, v in spec.variables.items()},
         bdd_nodes=game.manager.node_count(),

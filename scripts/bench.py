@@ -351,6 +351,7 @@ def parse_verdict(solver: str, spec: Path, m: Measured) -> tuple[bool, dict]:
     keep = (
         "method",
         "seconds",
+        "backend_seconds",
         "encode_seconds",
         "solve_seconds",
         "games",
@@ -620,7 +621,7 @@ def _best_fixed(runs: list[Run], cpu: bool = False) -> tuple[float | None, bool]
 
 
 def _encode_share(runs: list[Run]) -> float | None:
-    """Median over dec2 runs of encode_seconds / (encode + solve), in-process."""
+    """Median over dec2 runs of encode_seconds / seconds (the in-process check)."""
     shares = [
         r.detail["encode_seconds"] / r.detail["seconds"]
         for r in runs
@@ -975,7 +976,8 @@ def report(runs: list[Run], info: dict[str, Any], name: str) -> str:
         " disturbs CPU seconds far less);"
         " synth = `gr1split synth -o FILE` with dec2's options, synth / check the"
         " median of per-run synth / dec2; encode share = encode_seconds /"
-        " seconds of dec2's JSON (in-process, start-up excluded). Styles:"
+        " seconds of dec2's JSON (in-process: the seconds count loading dd and"
+        " starting CUDD, backend_seconds, which encode_seconds does not). Styles:"
         " `arith` = arithmetic moves, `cells` = one rule per free cell"
         " (scripts/gridworld.py --style).",
         "",

@@ -19,11 +19,12 @@ conditions are read inside the domains.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import reduce
 
 from gr1split.game.bdd import Manager, make_manager
-from gr1split.lang.formula import Binary, Bit, Const, Name, Node, Num, Unary
+from gr1split.lang.formula import Binary, Bit, Name, Node, Num, Unary
 from gr1split.lang.spec import Spec, Variable
+
+_COMPARISONS = frozenset(("=", "!=", "<", "<=", ">", ">="))
 
 
 @dataclass
@@ -69,6 +70,7 @@ class SymbolicGame:
         self.bdd = self.manager.bdd
         self.bits: dict[str, list[str]] = {}
         self._cubes: dict[tuple[str, bool, int], object] = {}  # see value_cube
+        self._variables = spec.variables
         for variable in spec.variables.values():
             names = [bit_name(variable, i) for i in range(bit_count(variable))]
             self.bits[variable.name] = names
@@ -108,7 +110,16 @@ class SymbolicGame:
     # -- building -----------------------------------------------------------
 
     def _conj(self, parts) -> object:
-        return reduce(lambda a, b: a & b, parts, self.bdd.true)
+        """The conjunction of ``parts``, in pairs: each AND joins two of similar size."""
+        parts = list(parts)
+        if not parts:
+            return self.bdd.true
+        while len(parts) > 1:
+            paired = [a & b for a, b in zip(parts[::2], parts[1::2])]
+            if len(parts) % 2:
+                paired.append(parts[-1])
+            parts = paired
+        return parts[0]
 
     def _section(self, name: str):
         parts = []
@@ -135,30 +146,31 @@ class SymbolicGame:
 
     def formula(self, tree: Node):
         """The BDD of a (type-checked) Boolean formula."""
-        bdd = self.bdd
-        if isinstance(tree, Const):
-            return bdd.true if tree.value else bdd.false
-        if isinstance(tree, Name):
-            return self.bit(tree.name, tree.primed)
-        if isinstance(tree, Bit):
-            return self.bit(self.bits[tree.name][tree.index], tree.primed)
-        if isinstance(tree, Unary):
+        kind = type(tree)
+        if kind is Binary:  # the common node first: per-cell specs have thousands
+            op = tree.op
+            if op in _COMPARISONS:
+                cube = self.value_cube(tree)
+                if cube is not None:
+                    return cube if op == "=" else ~cube
+                return self.compare(op, self.term(tree.left), self.term(tree.right))
+            a, b = self.formula(tree.left), self.formula(tree.right)
+            if op == "&":
+                return a & b
+            if op == "|":
+                return a | b
+            if op == "->":
+                return ~a | b
+            if op == "^":
+                return self.bdd.apply("xor", a, b)
+            return self.bdd.apply("equiv", a, b)  # <->
+        if kind is Unary:
             return ~self.formula(tree.arg)
-        if tree.op in ("=", "!=", "<", "<=", ">", ">="):
-            cube = self.value_cube(tree)
-            if cube is not None:
-                return cube if tree.op == "=" else ~cube
-            return self.compare(tree.op, self.term(tree.left), self.term(tree.right))
-        a, b = self.formula(tree.left), self.formula(tree.right)
-        if tree.op == "&":
-            return a & b
-        if tree.op == "|":
-            return a | b
-        if tree.op == "^":
-            return self.bdd.apply("xor", a, b)
-        if tree.op == "->":
-            return ~a | b
-        return self.bdd.apply("equiv", a, b)  # <->
+        if kind is Name:
+            return self.bit(tree.name, tree.primed)
+        if kind is Bit:
+            return self.bit(self.bits[tree.name][tree.index], tree.primed)
+        return self.bdd.true if tree.value else self.bdd.false  # Const
 
     def value_cube(self, tree: Binary):
         """``x = c`` or ``c = x`` (also under ``!=``) as the cube of x's bits, else None.
@@ -172,27 +184,28 @@ class SymbolicGame:
         if tree.op not in ("=", "!="):
             return None
         left, right = tree.left, tree.right
-        if isinstance(left, Num):
+        if type(left) is Num:
             left, right = right, left
-        if not (isinstance(left, Name) and isinstance(right, Num)):
-            return None
-        variable = self.spec.variables[left.name]
-        if variable.is_bool:
+        if not (type(left) is Name and type(right) is Num):
             return None
         key = (left.name, left.primed, right.value)
         cube = self._cubes.get(key)
-        if cube is None:
-            offset = right.value - variable.lo
-            names = self.bits[left.name]
-            if 0 <= offset < 2 ** len(names):
-                cube = self._conj(
-                    self.bit(name, left.primed) if (offset >> i) & 1
-                    else ~self.bit(name, left.primed)
-                    for i, name in enumerate(names)
-                )
-            else:
-                cube = self.bdd.false
-            self._cubes[key] = cube
+        if cube is not None:
+            return cube
+        variable = self._variables[left.name]
+        if variable.is_bool:
+            return None
+        offset = right.value - variable.lo
+        names = self.bits[left.name]
+        if 0 <= offset < 2 ** len(names):
+            cube = self._conj(
+                self.bit(name, left.primed) if (offset >> i) & 1
+                else ~self.bit(name, left.primed)
+                for i, name in enumerate(names)
+            )
+        else:
+            cube = self.bdd.false
+        self._cubes[key] = cube
         return cube
 
     def term(self, tree: Node) -> SymInt:
@@ -200,7 +213,7 @@ class SymbolicGame:
         if isinstance(tree, Num):
             return self.constant(tree.value)
         if isinstance(tree, Name):
-            variable = self.spec.variables[tree.name]
+            variable = self._variables[tree.name]
             unsigned = [self.bit(b, tree.primed) for b in self.bits[tree.name]]
             offset = SymInt(unsigned + [self.bdd.false], 0, variable.hi - variable.lo)
             return self.add(offset, self.constant(variable.lo))
