@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from gr1split.errors import Location, RunError, SpecError
 from gr1split.game.bdd import make_manager
-from gr1split.game.decompose import Decomposition, detect
+from gr1split.game.decompose import Decomposition, GameSpec, detect, play
 from gr1split.game.encode import SymbolicGame
 from gr1split.game.strategy import choose_moves, ranked_moves
 from gr1split.lang.spec import Spec
@@ -257,7 +257,7 @@ def _solve(spec: Spec, settings: Options, strategy: bool, edges: bool = False,
         if not run.chain_holds:
             notes.append("the goal chain fails: the verdict is the blocking game's")
         if strategy and realizable:
-            plan = _decomposed_plan(game, decomposition, run)
+            plan = _decomposed_plan(game, decomposition, run, init)
     else:
         from gr1split.game.fixpoints import solve_gr1
 
@@ -295,21 +295,31 @@ def _solve(spec: Spec, settings: Options, strategy: bool, edges: bool = False,
     return check_result, game, plan, strategy_seconds
 
 
-def _decomposed_plan(game: SymbolicGame, decomposition: Decomposition, run) -> StrategyPlan:
-    """The merged strategy: memory k plays game A({s_k}); or B's strategy alone."""
+def _decomposed_plan(game: SymbolicGame, decomposition: Decomposition, run,
+                     init: str) -> StrategyPlan:
+    """The merged strategy: memory k plays game A({s_k}); or B's strategy alone.
+
+    When every mode listed its edges where its game was played, the plan is
+    those tables (a game played in the pool then sends no strategy back).
+    Otherwise some mode passed the node limit, and the plan's exact count
+    decides (a mode's entries may be unreachable): it needs every mode's
+    relation, and a game that sent none is played again here.
+    """
     legal = game.env_trans
     if not run.chain_holds:
         blocking = run.results[-1]
         return StrategyPlan([[(blocking.moves & legal, 0)]], blocking.region)
     by_target = {r.game.target: r for r in run.results}
     count = len(decomposition.states)
-    moves = [[(by_target[k].moves & legal, k)] for k in range(count)]
     goal_values = [_state_values(game, s) for s in decomposition.states]
     listed = [by_target[k].edges for k in range(count)]
-    # The games' own edge tables, unless some mode passed the node limit:
-    # then the plan's exact count decides (a mode's entries may be unreachable).
-    tables = listed if all(table is not None for table in listed) else None
-    return StrategyPlan(moves, by_target[0].region, goal_values, tables)
+    if all(table is not None for table in listed):
+        return StrategyPlan(None, by_target[0].region, goal_values, listed)
+    for k in range(count):
+        if by_target[k].moves is None:
+            by_target[k] = play(game, decomposition.states, GameSpec(k, init), strategy=True)
+    moves = [[(by_target[k].moves & legal, k)] for k in range(count)]
+    return StrategyPlan(moves, by_target[0].region, goal_values)
 
 
 def _monolithic_plan(game: SymbolicGame, result) -> StrategyPlan:

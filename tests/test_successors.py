@@ -69,6 +69,10 @@ def assert_same_automaton(spec, method, init, edges=False, jobs=1):
         return
     assert (plan.tables is not None) == (edges and plan.goal_states is not None)
     automaton = enumerate_automaton(game, plan, init)
+    if plan.moves is None:
+        # A plan of edge tables carries no relations: walk those of a solve without tables.
+        assert plan.tables is not None
+        game, plan = planned(spec, method, init)
     states, memory, edges, initial = node_by_node(game, plan, init)
     assert automaton.states == states
     assert automaton.memory == memory
@@ -116,3 +120,24 @@ def test_a_mode_past_the_limit_leaves_the_count_to_the_plan():
     assert plan.tables is None  # some mode has more than 3 states
     with pytest.raises(AutomatonTooLarge):
         enumerate_automaton(game, plan, "forall-exists", max_nodes=3)
+
+
+def test_modes_listed_in_the_pool_are_played_again_when_another_passes_the_limit(monkeypatch):
+    """A pool game that listed its table sends no relation; the exact count needs them all."""
+    import gr1split.solve as solve
+
+    spec = gr1split.load_spec(SPECS / "grid_8x8_n4.yaml")
+    game, plan = planned(spec, "decompose", "forall-exists", edges=True, jobs=2)
+    assert plan.moves is None
+    sizes = sorted(len(table) for table in plan.tables)
+    assert sizes[0] < sizes[-1]
+    replayed = []
+    play = solve.play
+    monkeypatch.setattr(solve, "play", lambda *a, **k: replayed.append(a[2]) or play(*a, **k))
+    limit = sizes[-1] - 1  # the largest mode passes it, the smallest does not
+    _, game, plan, _ = _solve(spec, Options(method="decompose", jobs=2, vacuity=False),
+                              strategy=True, edges=True, max_nodes=limit)
+    assert plan.tables is None and replayed
+    reference_game, reference = planned(spec, "decompose", "forall-exists")
+    assert enumerate_automaton(game, plan, "forall-exists") == enumerate_automaton(
+        reference_game, reference, "forall-exists")

@@ -138,18 +138,25 @@ class GameResult:
     edges: EdgeTable | None = None
 
     def pack(self) -> None:
-        """Make the result fit to leave its process: strategy and region as one node table.
+        """Make the result fit to leave its process: region and strategy as one node table.
 
         BDDs do not pickle; :meth:`unpack` rebuilds them in the receiving manager.
+        A game that listed its mode's edges leaves its strategy behind (the
+        table is what the receiver reads; a strategy of 40,000 nodes takes
+        0.15 s to export and as long to rebuild), so it arrives with
+        ``moves`` None.
         """
         if self.moves is not None:
-            self.moves = export([self.moves, self.region])
+            roots = [self.region] if self.edges is not None else [self.region, self.moves]
+            self.moves = export(roots)
         self.region = None
 
     def unpack(self, bdd) -> None:
-        """Rebuild a :meth:`pack`-ed strategy and region in manager ``bdd``."""
+        """Rebuild a :meth:`pack`-ed region (and strategy, if sent) in manager ``bdd``."""
         if self.moves is not None:
-            self.moves, self.region = restore(bdd, self.moves)
+            restored = restore(bdd, self.moves)
+            self.region = restored[0]
+            self.moves = restored[1] if len(restored) > 1 else None
 
 
 def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = False,

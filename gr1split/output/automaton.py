@@ -28,7 +28,8 @@ class AutomatonTooLarge(RunError):
 class StrategyPlan:
     """A symbolic strategy with memory, ready to be enumerated."""
 
-    moves: list[list[tuple[object, int]]]  # per memory: (relation, memory after)
+    # Per memory: (relation, memory after); None when ``tables`` holds the edges.
+    moves: list[list[tuple[object, int]]] | None
     start: object  # states the strategy may start in (with memory 0)
     goal_states: list[tuple] | None = None  # decomposition: arrival moves memory on
     # Decomposition: per memory k, the edges of mode k as its game listed them
@@ -211,7 +212,7 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
         {n: v.domain for n, v in spec.sys_vars.items()},
     )
     # Per memory value, the node of each state mask seen with it.
-    index: list[dict[int, int]] = [{} for _ in plan.moves]
+    index: list[dict[int, int]] = [{} for _ in tables]
     node_masks: list[int] = []
 
     def node(mask: int, memory: int) -> int:
