@@ -37,10 +37,8 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/gr1split check -v specs/grid_14x14_n6.yaml
 
-# Two test processes (pytest-xdist): CI has 2 cores; alone the suite takes
-# about 10 minutes on this project's 2-core machine, on two about 6.
 test: $(TULIP_STAMP)
-	$(BIN)/python -m pytest -n 2
+	$(BIN)/python -m pytest
 
 $(TULIP_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
 	$(call CONSTRAINED_PIP,-e '$(TEST_EXTRAS)')

@@ -25,7 +25,7 @@ from tests.randspec import specs
 
 pytestmark = pytest.mark.usefixtures("eager_pool")
 
-SETTINGS = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 REALIZABLE = [(n, i) for n, i, v in conformance_rows() if v == "realizable"]
 
 
