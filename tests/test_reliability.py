@@ -62,6 +62,16 @@ def alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
+def _sigint_by_default() -> None:
+    """In the child before it runs: SIGINT's default action, as in a terminal.
+
+    A shell without job control starts a background command (``make test &``
+    in a script) with SIGINT ignored; the CLI would inherit that, Python then
+    leaves it ignored, and a Ctrl-C test could not interrupt it.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def run_and_strike(args: list[str], strike, wait_for_workers: bool = True,
                    settle: float = 0.3):
     """Start the CLI, call ``strike(process, workers)`` once the pool runs, collect.
@@ -72,6 +82,7 @@ def run_and_strike(args: list[str], strike, wait_for_workers: bool = True,
     process = subprocess.Popen(
         [sys.executable, "-m", "gr1split", *args],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_sigint_by_default,
     )
     workers: set[int] = set()
     deadline = time.monotonic() + 60
