@@ -156,7 +156,7 @@ class GameResult:
         if self.moves is not None:
             restored = restore(bdd, self.moves)
             self.region = restored[0]
-            self.moves = restored[1] if len(restored) > 1 else None
+            self.moves = restored[1] if self.edges is None else None  # as pack sent it
 
 
 def play(game: SymbolicGame, states: list, which: GameSpec, strategy: bool = False,
