@@ -193,6 +193,10 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
     verdict = verify_symbolic(load_controller(str(path), spec), init)
     assert verdict.ok, (verdict.problem, verdict.run)
     assert verdict.reachable == len(automaton.states)
+    # The memory certificate proves every strategy of ours that has a memory
+    # (and a reachable state): it is what makes the check fast, not skipped.
+    has_memory = symbolic.strategy.memory_values >= 2 and verdict.reachable > 0
+    assert verdict.by_memory == has_memory
     for binary in (False, True):
         buffer = io.BytesIO()
         write_aiger(symbolic.circuit, buffer, binary)
@@ -203,6 +207,7 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
     circuit_path.write_bytes(buffer.getvalue())
     verdict = verify_symbolic(load_controller(str(circuit_path), spec), init)
     assert verdict.ok, (verdict.problem, verdict.run)
+    assert verdict.by_memory == has_memory
     if init == "forall-exists":
         assert verdict.reachable == len(automaton.states)
 
@@ -330,6 +335,43 @@ def test_broken_strategies_agree_with_the_explicit_verifier(tmp_path_factory, ra
 
 GRID = SPECS / "grid_5x5_n2.yaml"
 
+THREE_GOALS = """\
+env_vars: {x: bool}
+sys_vars: {y: [0, 2]}
+env_prog: [x, "!x"]
+sys_prog: ["y = 0 & x", "y = 1 & x", "y = 2 & !x"]
+"""
+
+
+@pytest.mark.parametrize("method", ["monolithic", "decompose"])
+def test_a_memory_that_means_something_else_is_judged_without_the_certificate(method,
+                                                                             tmp_path):
+    spec = gr1split.parse_spec(THREE_GOALS, "yaml", "three.yaml")
+    strategy = synthesize_symbolic(spec, method=method, jobs=1).strategy
+    assert strategy.memory_bits == ["@memory@0", "@memory@1"]
+    path = tmp_path / "s.json"
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    assert verify_symbolic(load_controller(str(path), spec)).by_memory
+    # Swapping the two memory bits renumbers the values 1 <-> 2: the strategy
+    # is as correct, but its memory now steps 0 -> 2 -> 1 -> 0, which the
+    # certificate does not accept. The full check must still prove it.
+    bdd = strategy.game.bdd
+    swap = {"@memory@0": "@memory@1", "@memory@1": "@memory@0",
+            "@memory@0'": "@memory@1'", "@memory@1'": "@memory@0'"}
+    for root in ("strategy", "memory_update", "initial"):
+        setattr(strategy, root, bdd.let(swap, getattr(strategy, root)))
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    verdict = verify_symbolic(load_controller(str(path), spec))
+    assert verdict.ok and not verdict.by_memory, verdict
+    # And a memory that never moves on is caught by the full check.
+    strategy = broken(strategy, "freeze", 0)
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    verdict = verify_symbolic(load_controller(str(path), spec))
+    assert not verdict.ok and verdict.failed == "liveness" and verdict.run, verdict
+
 
 @pytest.mark.parametrize(("how", "failed"), [("flip", {"safety", "liveness", "init"}),
                                               ("drop", {"inputs"}), ("freeze", {"liveness"})])
@@ -390,10 +432,7 @@ def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
         path.write_text("\n".join(text) + "\n")
         controller = load_controller(str(path), spec)
         loop = _ClosedLoop(controller)
-        rings = loop.rings(controller.initial & controller.game.env_init)
-        reached = controller.game.bdd.false
-        for ring in rings:
-            reached |= ring
+        _, reached = loop.rings(controller.initial & controller.game.env_init)
         lean, _, _ = _without_copies(loop, reached)
         assert (len(lean.controller.bits) < len(controller.bits)) == dropped, name
         verdict = verify_symbolic(controller)
@@ -462,6 +501,17 @@ def test_verify_rejects_a_file_for_another_spec(tmp_path, run_cli):
     other.write_text("env_vars: {a: bool}\nsys_vars: {b: bool}\n")
     code, _, err = run_cli("verify", str(other), str(tmp_path / "c.aag"))
     assert code == 2 and "inputs must be named" in err, err
+
+
+def test_verify_rejects_a_node_that_points_forward(tmp_path, run_cli):
+    path = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
+    lines = path.read_text().splitlines()
+    first = next(k for k, line in enumerate(lines) if line.startswith('"2": '))
+    lines[first] = '"2": [0, "F", 99999999],'
+    path.write_text("\n".join(lines) + "\n")
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and "bad node '2'" in err and "Traceback" not in err, err
 
 
 def test_max_nodes_stops_json_and_dot_with_exit_3(run_cli, tmp_path):

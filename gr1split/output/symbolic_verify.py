@@ -49,6 +49,13 @@ first one that fails is reported, with a run from an initial state):
    and ⋀i is ∀i. So the iterations number about the longest backward
    distance, not that times n·m; the inner μY grows by its last ring only.
 
+   Before that, the *memory certificate* (``_liveness_by_memory``): when
+   the controller names bits as its goal memory, and on the reachable loop
+   the memory only ever moves from v to v⊕1 on an edge that meets ψv, and
+   no fair run keeps the memory from some point on, every fair run meets
+   every guarantee. That is one fixpoint over (state, memory), without the
+   index j. It is tested, not trusted: when it does not hold, the F_j decide.
+
 Reachability is kept in rings (the states first reached at each distance),
 so a violation comes with a shortest run to it.
 """
@@ -83,6 +90,9 @@ class Controller:
     notes: list[str] = field(default_factory=list)
     # Own bits named after a state bit (a circuit's latch "state:BIT"): BIT by bit.
     copies: dict[str, str] = field(default_factory=dict)
+    # Own bits said to hold the goal memory, least significant first: a hint
+    # that check 4 tests before it uses it (the memory certificate), never trusts.
+    memory: list[str] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -94,6 +104,7 @@ class SymbolicVerdict:
     problem: str | None
     run: list[str]  # the states of the counterexample, from an initial one
     reachable: int  # (state, controller bits) pairs reachable
+    by_memory: bool = False  # liveness shown by the memory certificate (module doc)
 
 
 def is_symbolic_strategy(path: str) -> bool:
@@ -166,25 +177,27 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
     if set(levels) == known and sorted(levels.values()) == list(range(len(known))):
         # The file's own order: each node read is then one new node, not an ITE.
         bdd.reorder(levels)
-    name_at = {level: name for name, level in levels.items()}
-    built: dict[int, object] = {}
-
-    def edge(e):
-        if e == "T" or e == 1:
-            return bdd.true
-        if e == "F" or e == -1:
-            return bdd.false
-        _expect(isinstance(e, int) and abs(e) in built, f"edge {e!r} names no earlier node", where)
-        u = built[abs(e)]
-        return ~u if e < 0 else u
-
+    var_at = {level: bdd.var(name) for name, level in levels.items()}
+    # Each edge as written ("T", "F", 1, -1, or a signed node number) to its BDD.
+    built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true, -1: bdd.false}
     for key, entry in data.items():
         if key in ("gr1split", "level_of_var", "roots"):
             continue
-        _expect(key.isdigit() and int(key) >= 2 and isinstance(entry, list) and len(entry) == 3
-                and entry[0] in name_at, f"bad node {key!r}: {entry!r}", where)
-        level, low, high = entry
-        built[int(key)] = bdd.ite(bdd.var(name_at[level]), edge(high), edge(low))
+        number = int(key) if key.isdigit() else 0
+        try:
+            level, low, high = entry
+            node = bdd.ite(var_at[level], built[high], built[low])
+        except (TypeError, ValueError, KeyError):
+            node = None
+        _expect(node is not None and number >= 2 and number not in built,
+                f"bad node {key!r}: {entry!r} (a level, or an edge to no earlier node)", where)
+        built[number], built[-number] = node, ~node
+
+    def edge(e):
+        _expect(isinstance(e, (int, str)) and e in built, f"edge {e!r} names no earlier node",
+                where)
+        return built[e]
+
     roots = data.get("roots")
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
@@ -196,7 +209,7 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
         notes.append("the file was written for a spec with another text (sha256 differs)")
     strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
     return Controller(game, list(bits), initial, strategy & update, False,
-                      [("memory", list(bits))] if bits else [], notes)
+                      [("memory", list(bits))] if bits else [], notes, memory=list(bits))
 
 
 def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
@@ -264,7 +277,11 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     shown = [(name, [bit]) for name, bit in zip(latch_names, latches)
              if not name.startswith("state:")]
     copies = {f"{LATCH_PREFIX}{k}": name for name, k in latch_of.items()}
-    return Controller(game, latches, initial, step, True, shown, copies=copies)
+    memory_of = {name: f"{LATCH_PREFIX}{k}" for k, name in enumerate(latch_names)}
+    memory = []
+    while f"memory@{len(memory)}" in memory_of:  # the latches memory@0, memory@1, ..
+        memory.append(memory_of[f"memory@{len(memory)}"])
+    return Controller(game, latches, initial, step, True, shown, copies=copies, memory=memory)
 
 
 def _resolve(var: int, gates: dict, value: dict, bdd) -> None:
@@ -320,8 +337,8 @@ class _ClosedLoop:
         """pre(edges, Z): the (s, c) with an edge of ``edges`` into Z."""
         return self.game.manager.and_exists(edges, self.bdd.let(self.to_next, z), self.next)
 
-    def rings(self, start) -> list:
-        """The states first reached at distance 0, 1, 2, ... from ``start``."""
+    def rings(self, start) -> tuple[list, object]:
+        """The states first reached at distance 0, 1, 2, ... from ``start``, and their union."""
         rings, reached = [], self.bdd.false
         frontier = start
         while frontier != self.bdd.false:
@@ -329,7 +346,7 @@ class _ClosedLoop:
             rings.append(frontier)
             reached |= frontier
             frontier = self.post(frontier) & ~reached
-        return rings
+        return rings, reached
 
     def show(self, assignment: dict) -> str:
         spec = self.game.spec
@@ -361,24 +378,25 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists") -> Symb
     """The checks of the module doc on ``controller``'s closed loop with its spec."""
     loop = _ClosedLoop(controller)
     game, bdd = loop.game, loop.bdd
-    false = bdd.false
     played = controller.initial & game.env_init
     if controller.chooses_output and init == "all":
         played &= bdd.exist(game.sys_bits, game.sys_init)
     rings = [played]
     try:
         _initial(loop, played, init)
-        rings = loop.rings(played)
-        reached = reduce(lambda a, b: a | b, rings, false)
+        rings, reached = loop.rings(played)
         _inputs_and_safety(loop, reached)
         lean, lean_reached, same = _without_copies(loop, reached)
         try:
-            _liveness(lean, lean_reached)
+            certified = _liveness_by_memory(lean, lean_reached)
+            if not certified:
+                _liveness(lean, lean_reached)
         except _Violation as v:
             raise _Violation(v.failed, v.problem, v.bad & same) from None
     except _Violation as v:
         return SymbolicVerdict(False, v.failed, v.problem, loop.run_to(rings, v.bad), 0)
-    return SymbolicVerdict(True, None, None, [], int(bdd.count(reached, nvars=len(loop.current))))
+    return SymbolicVerdict(True, None, None, [], int(bdd.count(reached, nvars=len(loop.current))),
+                           certified)
 
 
 def _without_copies(loop: _ClosedLoop, reached):
@@ -405,7 +423,8 @@ def _without_copies(loop: _ClosedLoop, reached):
                               copies + [c + "'" for c in copies])
     lean = Controller(controller.game, [b for b in controller.bits if b not in controller.copies],
                       manager.and_exists(controller.initial, same, copies), step,
-                      controller.chooses_output, controller.shown, controller.notes)
+                      controller.chooses_output, controller.shown, controller.notes,
+                      memory=controller.memory)
     return _ClosedLoop(lean), manager.and_exists(reached, same, copies), same
 
 
@@ -456,7 +475,7 @@ def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
     """
     bdd = manager.bdd
     names = [f"{prefix}{k}" for k in range((count - 1).bit_length())]
-    manager.declare_on_top(names)
+    manager.declare_on_top([name for name in names if name not in bdd.vars])
     cubes = []
     for value in range(count):
         cube = bdd.true
@@ -466,31 +485,42 @@ def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
     return names, cubes
 
 
-def _liveness(loop: _ClosedLoop, reached) -> None:
-    """Check 4: the F_j of the module doc, all j and all i at once."""
+def _fair_states(loop: _ClosedLoop, edges, z):
+    """νZ. z ∧ ⋀i μY. Z ∧ (pre(edges ∧ φi, Z) ∨ pre(edges, Y)), the index i as bits.
+
+    The states (with whatever other indices ``edges`` and ``z`` carry) that
+    start a run on ``edges`` inside the result meeting every assumption φi
+    infinitely often. ``z`` ⊆ R, and ``edges`` matters from R only.
+    """
     game, bdd = loop.game, loop.bdd
     false = bdd.false
     i_bits, i_cubes = _index_bits(game.manager, "@assumption@", len(game.env_prog))
-    j_bits, j_cubes = _index_bits(game.manager, "@guarantee@", len(game.sys_prog))
     any_i = reduce(lambda a, b: a | b, i_cubes, false)
     phi = reduce(lambda a, b: a | b, (c & f for c, f in zip(i_cubes, game.env_prog)), false)
-    psi = reduce(lambda a, b: a | b, (c & f for c, f in zip(j_cubes, game.sys_prog)), false)
-    # E_j, over the edges and j. Every pre below is cut to Z ⊆ R at once, so the
-    # edges matter from reachable sources only: restricted to those, the
-    # relation is smaller (40x40 gridworld: 717,000 nodes to 435,000).
-    missing_goal = game.manager.restrict(loop.moves & ~psi, reached)
-    fair_step = missing_goal & phi  # E_j ∧ φi, over the edges, i and j
-    z = reached & reduce(lambda a, b: a | b, j_cubes, false)
+    fair_step = edges & phi  # edges ∧ φi, over the edges, i and the other indices
     while True:
         y = frontier = z & any_i & loop.pre(fair_step, z)
         while frontier != false:
             game.manager.watch()
-            frontier = z & loop.pre(missing_goal, frontier) & ~y
+            frontier = z & loop.pre(edges, frontier) & ~y
             y |= frontier
         new = z & bdd.forall(i_bits, ~any_i | y)
         if new == z:
-            break
+            return z
         z = new
+
+
+def _liveness(loop: _ClosedLoop, reached) -> None:
+    """Check 4: the F_j of the module doc, all j and all i at once."""
+    game, bdd = loop.game, loop.bdd
+    false = bdd.false
+    j_bits, j_cubes = _index_bits(game.manager, "@guarantee@", len(game.sys_prog))
+    psi = reduce(lambda a, b: a | b, (c & f for c, f in zip(j_cubes, game.sys_prog)), false)
+    # E_j, over the edges and j. Every pre is cut to Z ⊆ R at once, so the
+    # edges matter from reachable sources only: restricted to those, the
+    # relation is smaller (40x40 gridworld: 717,000 nodes to 435,000).
+    missing_goal = game.manager.restrict(loop.moves & ~psi, reached)
+    z = _fair_states(loop, missing_goal, reached & reduce(lambda a, b: a | b, j_cubes, false))
     if z != false:
         example = bdd.pick(z, care_vars=j_bits)
         j = sum(1 << k for k, name in enumerate(j_bits) if example[name])
@@ -499,3 +529,57 @@ def _liveness(loop: _ClosedLoop, reached) -> None:
             "liveness",
             f"a reachable state starts a run that keeps every assumption but never "
             f"again meets guarantee {j + 1} ({formula})", bdd.let(example, z))
+
+
+def _liveness_by_memory(loop: _ClosedLoop, reached) -> bool:
+    """Whether the controller's goal memory proves check 4 (the memory certificate).
+
+    Let m be the bits said to hold the goal memory and K + 1 the number of
+    its values, K the largest one on a reachable state. Three conditions on
+    the reachable loop prove liveness:
+
+    - *advance*: every edge that changes m moves it from some v to v⊕1
+      (v + 1 mod K + 1);
+    - *witness*: each guarantee ψj is witnessed by some v: every edge that
+      moves m on from v meets ψj, on the edge or, ψj a state formula, on
+      the state it reaches (so on the edge that leaves it). A v that no
+      reachable edge moves on from witnesses every ψj;
+    - *no fair stay*: ``_fair_states`` on the edges that keep m is empty.
+
+    Then a fair run changes m infinitely often, so m runs through every value
+    forever, leaving each v on an edge that witnesses its guarantees: every ψj
+    is met infinitely often (a v never left would end every fair run that
+    reaches it, so no fair run does). This is one fixpoint over (state, m);
+    check 4 proper carries the index j as well, about n times the work. False
+    when a condition fails or there is no memory; check 4 proper then decides
+    (a wrong strategy, or one whose memory means something else, is judged by it).
+    """
+    game, bdd = loop.game, loop.bdd
+    memory = loop.controller.memory
+    if not memory or reached == bdd.false:
+        return False
+
+    def holds(value: int, primed: bool):
+        cube = bdd.true
+        for k, name in enumerate(memory):
+            bit = bdd.var(name + "'" if primed else name)
+            cube &= bit if value >> k & 1 else ~bit
+        return cube
+
+    count = 1 + next(v for v in reversed(range(1 << len(memory)))
+                     if reached & holds(v, False) != bdd.false)
+    kept = reduce(lambda a, b: a & b, (bdd.apply("equiv", bdd.var(m), bdd.var(m + "'"))
+                                       for m in memory), bdd.true)
+    changes = reached & loop.moves & ~kept
+    witnesses = [goal if game.uses_next(goal) else goal | game.prime(goal)
+                 for goal in game.sys_prog]
+    unwitnessed = set(range(len(witnesses)))
+    for value in range(count):
+        leaving = changes & holds(value, False)
+        if leaving & ~holds((value + 1) % count, True) != bdd.false:
+            return False
+        unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
+    if unwitnessed:
+        return False
+    staying = game.manager.restrict(loop.moves & kept, reached)
+    return _fair_states(loop, staying, reached) == bdd.false
