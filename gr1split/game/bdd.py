@@ -139,8 +139,8 @@ class Manager:
         return count
 
     def pair(self, current: str, primed: str) -> None:
-        """Keep a bit and its next copy adjacent when CUDD reorders (autoref: no-op)."""
-        if self.backend == "cudd":
+        """Keep a bit and its next copy adjacent when CUDD reorders (autoref, "never": no-op)."""
+        if self.backend == "cudd" and self.reorder != "never":
             assert self.bdd.level_of_var(primed) == self.bdd.level_of_var(current) + 1
             self.bdd.group({current: 2})
 

@@ -90,11 +90,11 @@ class SymbolicGame:
         self.to_current = {b + "'": b for b in self.state_bits}
 
         true = self.bdd.true
-        self.env_domain = self._conj(self.in_range(v, False) for v in spec.env_vars.values())
-        self.sys_domain = self._conj(self.in_range(v, False) for v in spec.sys_vars.values())
+        self.env_domain = self.conjoin(self.in_range(v, False) for v in spec.env_vars.values())
+        self.sys_domain = self.conjoin(self.in_range(v, False) for v in spec.sys_vars.values())
         self.domain = self.env_domain & self.sys_domain
-        self.env_next_domain = self._conj(self.in_range(v, True) for v in spec.env_vars.values())
-        self.sys_next_domain = self._conj(self.in_range(v, True) for v in spec.sys_vars.values())
+        self.env_next_domain = self.conjoin(self.in_range(v, True) for v in spec.env_vars.values())
+        self.sys_next_domain = self.conjoin(self.in_range(v, True) for v in spec.sys_vars.values())
 
         self.parts: dict[str, list] = {}
         self.env_init = self._section("env_init") & self.env_domain
@@ -109,7 +109,7 @@ class SymbolicGame:
 
     # -- building -----------------------------------------------------------
 
-    def _conj(self, parts) -> object:
+    def conjoin(self, parts) -> object:
         """The conjunction of ``parts``, in pairs: each AND joins two of similar size."""
         parts = list(parts)
         if not parts:
@@ -127,7 +127,7 @@ class SymbolicGame:
             parts.append(self.formula(f.tree))
             self.manager.watch()
         self.parts[name] = parts
-        return self._conj(parts)
+        return self.conjoin(parts)
 
     def in_range(self, variable: Variable, primed: bool):
         """The bits of ``variable`` encode a value inside its range."""
@@ -198,7 +198,7 @@ class SymbolicGame:
         offset = right.value - variable.lo
         names = self.bits[left.name]
         if 0 <= offset < 2 ** len(names):
-            cube = self._conj(
+            cube = self.conjoin(
                 self.bit(name, left.primed) if (offset >> i) & 1
                 else ~self.bit(name, left.primed)
                 for i, name in enumerate(names)
@@ -257,7 +257,7 @@ class SymbolicGame:
     def compare(self, op: str, a: SymInt, b: SymInt):
         """The comparison ``a op b``, read off the bits of ``a - b``."""
         difference = self.add(a, self.negate(b))
-        zero = self._conj(~bit for bit in difference.bits)
+        zero = self.conjoin(~bit for bit in difference.bits)
         negative = difference.bits[-1]
         return {
             "=": zero,

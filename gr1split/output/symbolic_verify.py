@@ -215,6 +215,12 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
 def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
     """A manager declaring each state bit with the latch named after it beside it.
 
+    The order is b, latch_b, b', latch_b': the latch's current copy above
+    every next bit, as b is in the order the strategy was built in (with
+    b, b', latch_b, latch_b', an input's next bit came above the latch that
+    holds its last value; 40x40 gridworld: reading and checking the circuit
+    took 7 % longer, 84 s against 79 s).
+
     It never reorders: that order is the one a circuit of ours is checked
     fastest in, and sifting the closed loop's relation (2.1 million nodes
     for slugs' fastslow_ICRA, whose loop reaches 568 states) took 140 s of a
@@ -224,10 +230,11 @@ def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
     for variable in spec.variables.values():
         for i in reversed(range(bit_count(variable))):
             name = bit_name(variable, i)
-            manager.bdd.declare(name, name + "'")
-            if name in latch_of:
-                latch = f"{LATCH_PREFIX}{latch_of[name]}"
-                manager.bdd.declare(latch, latch + "'")
+            latch = f"{LATCH_PREFIX}{latch_of[name]}" if name in latch_of else None
+            if latch:
+                manager.bdd.declare(name, latch, name + "'", latch + "'")
+            else:
+                manager.bdd.declare(name, name + "'")
     return manager
 
 
@@ -265,11 +272,20 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
             _resolve(var, gates, value, bdd)
         return ~value[var] if lit & 1 else value[var]
 
-    step = bdd.true
+    parts, answer = [], {}  # answer: an output's literal -> that output's next bit
     for lit, name in zip(circuit.outputs, circuit.output_names):
-        step &= bdd.apply("equiv", bdd.var(name + "'"), literal(lit))
+        parts.append(bdd.apply("equiv", bdd.var(name + "'"), literal(lit)))
+        answer.setdefault(lit, bdd.var(name + "'"))
+        answer.setdefault(lit ^ 1, ~bdd.var(name + "'"))
     for (_, nxt, _), name in zip(circuit.latches, latches):
-        step &= bdd.apply("equiv", bdd.var(name + "'"), literal(nxt))
+        # A latch that takes an output's value (a state latch of ours) equals
+        # that output's bit in the step: c' ↔ y', a few nodes, not the
+        # output's function again.
+        parts.append(bdd.apply("equiv", bdd.var(name + "'"),
+                               answer[nxt] if nxt in answer else literal(nxt)))
+    # In pairs, not one by one: each of the latches' small parts would cost a
+    # pass over the whole step (40x40 gridworld: 7 s in pairs, 41 s in a chain).
+    step = game.conjoin(parts)
     reset = {name: bool(r) for (_, _, r), name in zip(circuit.latches, latches)}
     first = bdd.let(reset, step) if reset else step
     to_current = {**game.to_current, **{n + "'": n for n in latches}}
