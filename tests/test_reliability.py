@@ -181,3 +181,28 @@ def test_live_progress_draws_each_game():
         time.sleep(0.4)
     text = screen.getvalue()
     assert "chain 1" in text and "1,234" in text and "chain 2" in text
+
+
+def test_the_first_call_that_imports_dd_is_not_kept_alive():
+    """dd keeps the ImportError of networkx (hidden while dd loads); with its
+    traceback it kept the frames, and every local, of the call that first
+    imported dd. A fresh interpreter, since this one has dd loaded already."""
+    code = """
+import gc, weakref
+from gr1split.game.bdd import make_manager
+
+class Large:
+    pass
+
+def first_solve():
+    local = Large()
+    make_manager()
+    return weakref.ref(local)
+
+ref = first_solve()
+gc.collect()
+print("freed" if ref() is None else "kept")
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=60)
+    assert done.stdout.strip() == "freed", (done.stdout, done.stderr)

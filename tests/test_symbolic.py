@@ -416,8 +416,8 @@ def test_hand_broken_circuits_are_caught(tmp_path, run_cli):
 
 
 def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
-    """The liveness check leaves out latches named after state bits when they
-    equal those bits on every reachable state; a misnamed latch keeps the full loop."""
+    """The checks leave out latches named after state bits when they equal
+    those bits inductively; a misnamed latch keeps the full loop."""
     spec = gr1split.load_spec(GRID)
     lines = aag_lines(spec)
     symbols = [i for i, line in enumerate(lines) if line.startswith("l")]
@@ -431,9 +431,7 @@ def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
         path = tmp_path / name
         path.write_text("\n".join(text) + "\n")
         controller = load_controller(str(path), spec)
-        loop = _ClosedLoop(controller)
-        _, reached = loop.rings(controller.initial & controller.game.env_init)
-        lean, _, _ = _without_copies(loop, reached)
+        lean = _without_copies(_ClosedLoop(controller))
         assert (len(lean.controller.bits) < len(controller.bits)) == dropped, name
         verdict = verify_symbolic(controller)
         assert verdict.ok, (name, verdict.problem)

@@ -29,15 +29,24 @@ def import_dd() -> None:
     import here) and falls back when the import fails; gr1split never uses
     those exports. So unless some module has imported networkx or dd
     already, networkx is hidden while dd loads, and visible again after.
+
+    dd keeps the ImportError it caught, to raise if an export is asked for.
+    Its traceback is dropped here: through the frames' callers it held every
+    local of the call that first imported dd for the life of the process
+    (reading a 40x40 controller circuit: 3 million gate BDDs, and the checks
+    after it took 41 s instead of 33 s).
     """
     if "dd" in sys.modules or "networkx" in sys.modules:
         return
     sys.modules["networkx"] = None  # makes `import networkx` raise ImportError
     try:
         import dd  # noqa: F401
-        import dd._utils  # noqa: F401
+        import dd._utils
     finally:
         del sys.modules["networkx"]
+    error = getattr(dd._utils, "_nx_error", None)
+    if isinstance(error, BaseException):
+        error.__traceback__ = None
 
 
 def cudd_available() -> bool:

@@ -265,6 +265,13 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     for (lit, _, _), name in zip(circuit.latches, latches):
         value[lit >> 1] = bdd.var(name)
     gates = {lhs >> 1: (a, b) for lhs, a, b in circuit.ands}
+    # The gates in the file's order, while each comes after its operands (a
+    # binary file's always do): one AND each, no search. The rest on demand.
+    for lhs, a, b in circuit.ands:
+        x, y = value.get(a >> 1), value.get(b >> 1)
+        if x is None or y is None:
+            break
+        value[lhs >> 1] = (~x if a & 1 else x) & (~y if b & 1 else y)
 
     def literal(lit: int):
         var = lit >> 1
@@ -392,7 +399,8 @@ class _ClosedLoop:
 
 def verify_symbolic(controller: Controller, init: str = "forall-exists") -> SymbolicVerdict:
     """The checks of the module doc on ``controller``'s closed loop with its spec."""
-    loop = _ClosedLoop(controller)
+    loop = _without_copies(_ClosedLoop(controller))
+    controller = loop.controller
     game, bdd = loop.game, loop.bdd
     played = controller.initial & game.env_init
     if controller.chooses_output and init == "all":
@@ -402,37 +410,37 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists") -> Symb
         _initial(loop, played, init)
         rings, reached = loop.rings(played)
         _inputs_and_safety(loop, reached)
-        lean, lean_reached, same = _without_copies(loop, reached)
-        try:
-            certified = _liveness_by_memory(lean, lean_reached)
-            if not certified:
-                _liveness(lean, lean_reached)
-        except _Violation as v:
-            raise _Violation(v.failed, v.problem, v.bad & same) from None
+        certified = _liveness_by_memory(loop, reached)
+        if not certified:
+            _liveness(loop, reached)
     except _Violation as v:
         return SymbolicVerdict(False, v.failed, v.problem, loop.run_to(rings, v.bad), 0)
     return SymbolicVerdict(True, None, None, [], int(bdd.count(reached, nvars=len(loop.current))),
                            certified)
 
 
-def _without_copies(loop: _ClosedLoop, reached):
+def _without_copies(loop: _ClosedLoop) -> _ClosedLoop:
     """The loop without the controller's copies of state bits, when they are copies.
 
-    If every reachable (s, c) has each copy bit equal to the state bit it is
-    named after, a reachable pair is fixed by its other parts, and the loop
-    over those (the copies replaced by their bits in the step) has the same
-    runs from the reachable states: the liveness check can run there, with
-    half the variables of a circuit's loop. Returns that loop, its reachable
-    states and the equality (to carry a violation back); or the loop itself
-    when some copy differs, or there are none.
+    A copy bit (a circuit's latch named after a state bit) is a copy when
+    equality with its bit is an inductive invariant: every initial (s, c)
+    has it, and every move of the loop from a pair that has it leads to one
+    that has it. Then every reachable pair is fixed by its other parts, and
+    the loop over those (the copies replaced by their bits in the step) has
+    the same runs: every check runs there, with half the variables of a
+    circuit's loop. Returns the loop itself when there are no copies, or the
+    equality is not inductive (then the copies are checked as the bits they are).
     """
     controller, bdd = loop.controller, loop.bdd
+    if not controller.copies:
+        return loop
     same = same_next = bdd.true
     for copy, bit in controller.copies.items():
         same &= bdd.apply("equiv", bdd.var(copy), bdd.var(bit))
         same_next &= bdd.apply("equiv", bdd.var(copy + "'"), bdd.var(bit + "'"))
-    if not controller.copies or reached & ~same != bdd.false:
-        return loop, reached, bdd.true
+    if (controller.initial & ~same != bdd.false
+            or same & loop.moves & ~same_next != bdd.false):
+        return loop
     manager = controller.game.manager
     copies = list(controller.copies)
     step = manager.and_exists(controller.step, same & same_next,
@@ -441,7 +449,7 @@ def _without_copies(loop: _ClosedLoop, reached):
                       manager.and_exists(controller.initial, same, copies), step,
                       controller.chooses_output, controller.shown, controller.notes,
                       memory=controller.memory)
-    return _ClosedLoop(lean), manager.and_exists(reached, same, copies), same
+    return _ClosedLoop(lean)
 
 
 def _initial(loop: _ClosedLoop, played, init: str) -> None:
