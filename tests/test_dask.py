@@ -220,9 +220,19 @@ class Killer:
             self.killed.append(pid)
             os.kill(pid, signal.SIGKILL)
 
-    def close(self) -> None:
+    def close(self, cluster) -> None:
+        """Back to two live workers for the module's next tests.
+
+        The nannies restart the killed workers. Once, in a full suite run,
+        a nanny closed after its worker's second kill instead, and no worker
+        came back in 60 s: then the cluster gets one more worker.
+        """
         self.observer.unsubscribe_topic(remote.TOPIC)
-        self.observer.wait_for_workers(2, timeout=60)  # the nannies restart them
+        try:
+            self.observer.wait_for_workers(2, timeout=60)
+        except TimeoutError:
+            cluster.scale(len(cluster.worker_spec) + 1)
+            self.observer.wait_for_workers(2, timeout=60)
 
 
 @needs_dask
@@ -232,7 +242,7 @@ def test_worker_killed_mid_game_is_retried(cluster, observer):
     try:
         result = gr1split.check(spec, method="decompose", scheduler=cluster.scheduler_address)
     finally:
-        killer.close()
+        killer.close(cluster)
     assert len(killer.killed) == 1 and killer.starts[0] == 2
     assert result.realizable  # what the local pool says of this grid
     assert [g["won"] for g in result.games] == [True] * 6
@@ -246,7 +256,7 @@ def test_game_that_fails_twice_ends_the_run(cluster, observer):
         with pytest.raises(gr1split.RunError) as caught:
             gr1split.check(spec, method="decompose", scheduler=cluster.scheduler_address)
     finally:
-        killer.close()
+        killer.close(cluster)
     message = str(caught.value)
     game = encode(spec)
     states = detect(game).states
