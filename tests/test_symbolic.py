@@ -149,12 +149,12 @@ def check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypat
     loaded.roots.clear()
 
 
-def check_circuit_matches(spec, init, automaton, text: bytes, rng):
+def check_circuit_matches(spec, init, automaton, text: bytes, rng, runs: int = 4):
     circuit = aiger.parse(text)
     env_names = set(spec.env_vars)
     n_env = len(spec.env_vars)
     initial_by_state = {automaton.states[u]: u for u in automaton.initial}
-    for walk in random_runs(automaton, rng):
+    for walk in random_runs(automaton, rng, runs):
         simulator = circuit.simulator()
         next(simulator)
         inputs = automaton.states[walk[0]][:n_env]
@@ -200,7 +200,9 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
     for binary in (False, True):
         buffer = io.BytesIO()
         write_aiger(symbolic.circuit, buffer, binary)
-        check_circuit_matches(spec, init, automaton, buffer.getvalue(), rng)
+        # The same graph in both forms: the binary one gets the four walks,
+        # the ASCII one a walk of its own (py-aiger's simulation is slow).
+        check_circuit_matches(spec, init, automaton, buffer.getvalue(), rng, 4 if binary else 1)
     # Both forms hold the same circuit (py-aiger just simulated each); the
     # symbolic check reads the binary one here, .aag files in the tests below.
     circuit_path = tmp_path / "c.aig"
