@@ -230,8 +230,8 @@ def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
     for variable in spec.variables.values():
         for i in reversed(range(bit_count(variable))):
             name = bit_name(variable, i)
-            latch = f"{LATCH_PREFIX}{latch_of[name]}" if name in latch_of else None
-            if latch:
+            if name in latch_of:
+                latch = f"{LATCH_PREFIX}{latch_of[name]}"
                 manager.bdd.declare(name, latch, name + "'", latch + "'")
             else:
                 manager.bdd.declare(name, name + "'")
@@ -500,13 +500,15 @@ def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
     bdd = manager.bdd
     names = [f"{prefix}{k}" for k in range((count - 1).bit_length())]
     manager.declare_on_top([name for name in names if name not in bdd.vars])
-    cubes = []
-    for value in range(count):
-        cube = bdd.true
-        for k, name in enumerate(names):
-            cube &= bdd.var(name) if value >> k & 1 else ~bdd.var(name)
-        cubes.append(cube)
-    return names, cubes
+    return names, [_value_cube(bdd, names, value) for value in range(count)]
+
+
+def _value_cube(bdd, names: list[str], value: int):
+    """The cube that says the bits ``names`` (least significant first) hold ``value``."""
+    cube = bdd.true
+    for k, name in enumerate(names):
+        cube &= bdd.var(name) if value >> k & 1 else ~bdd.var(name)
+    return cube
 
 
 def _fair_states(loop: _ClosedLoop, edges, z):
@@ -583,24 +585,17 @@ def _liveness_by_memory(loop: _ClosedLoop, reached) -> bool:
     if not memory or reached == bdd.false:
         return False
 
-    def holds(value: int, primed: bool):
-        cube = bdd.true
-        for k, name in enumerate(memory):
-            bit = bdd.var(name + "'" if primed else name)
-            cube &= bit if value >> k & 1 else ~bit
-        return cube
-
+    memory_next = [m + "'" for m in memory]
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
-                     if reached & holds(v, False) != bdd.false)
-    kept = reduce(lambda a, b: a & b, (bdd.apply("equiv", bdd.var(m), bdd.var(m + "'"))
-                                       for m in memory), bdd.true)
+                     if reached & _value_cube(bdd, memory, v) != bdd.false)
+    kept = game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'")) for m in memory)
     changes = reached & loop.moves & ~kept
     witnesses = [goal if game.uses_next(goal) else goal | game.prime(goal)
                  for goal in game.sys_prog]
     unwitnessed = set(range(len(witnesses)))
     for value in range(count):
-        leaving = changes & holds(value, False)
-        if leaving & ~holds((value + 1) % count, True) != bdd.false:
+        leaving = changes & _value_cube(bdd, memory, value)
+        if leaving & ~_value_cube(bdd, memory_next, (value + 1) % count) != bdd.false:
             return False
         unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
     if unwitnessed:
