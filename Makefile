@@ -37,8 +37,15 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/gr1split check -v specs/grid_14x14_n6.yaml
 
+# The suite runs in TEST_JOBS processes (pytest-xdist), then the tests that
+# start a Dask cluster (mark `serial`) in one process, with the machine to
+# themselves; both parts always run, and either failing fails the target.
+TEST_JOBS ?= 2
 test: $(TULIP_STAMP)
-	$(BIN)/python -m pytest
+	status=0; \
+	$(BIN)/python -m pytest -n $(TEST_JOBS) --dist worksteal -m "not serial" || status=$$?; \
+	$(BIN)/python -m pytest -m serial || status=$$?; \
+	exit $$status
 
 $(TULIP_STAMP): $(STAMP) pyproject.toml $(BENCH_CONSTRAINTS)
 	$(call CONSTRAINED_PIP,-e '$(TEST_EXTRAS)')

@@ -63,6 +63,12 @@ def pytest_configure(config):
         "conformance: needs the conformance suite (../shared/conformance or "
         "$GR1SPLIT_CONFORMANCE); deselected, with one skip saying so, when it is not there",
     )
+    config.addinivalue_line(
+        "markers",
+        "serial: starts a Dask cluster; `make test` runs these after the rest, in one "
+        "process, because a cluster's workers miss their start on a machine that two "
+        "test processes already load",
+    )
 
 
 def pytest_collection_modifyitems(config, items):

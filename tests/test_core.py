@@ -158,6 +158,7 @@ def test_conformance_unrealizable_specs_have_a_core(name, init, verdict):
         assert fresh(outside | {element}), element
 
 
+@pytest.mark.serial
 def test_the_dask_cluster_gives_the_same_core(tmp_path, run_cli):
     # Each remote worker parses and encodes the spec from its text, once.
     distributed = pytest.importorskip("distributed")

@@ -47,7 +47,7 @@ INITS = ["forall-exists", "all"]
 # A second scheduler finds the HTTP port of the first taken and picks another.
 # eager_pool: games go to the cluster (or the pool) at once, however small.
 pytestmark = [pytest.mark.filterwarnings("ignore:Port .* is already in use:UserWarning"),
-              pytest.mark.usefixtures("eager_pool")]
+              pytest.mark.usefixtures("eager_pool"), pytest.mark.serial]
 
 
 @pytest.fixture(scope="module")
