@@ -14,6 +14,13 @@ so the first step is told apart by ``initialised`` = 0:
   ``memory_update(s, m, x', y')``;
 - in both, the state latches take (x', y') and ``initialised`` takes 1.
 
+Outside the strategy's domain D(s, m, x') = ∃y'. strategy (unreachable
+states and inputs ρe forbids) a step's answer is never played, so each later
+function is first restricted to D (CUDD's generalized cofactor: equal to the
+function on D, whatever is smallest elsewhere), and each first-step function
+to the initial inputs. On the 40x40 gridworld (10 goals) the functions
+shrink from 1.68 million shared BDD nodes to 1.02 million.
+
 Each function is a BDD read as a multiplexer tree: a BDD node on bit v with
 children h, l is ITE(v, h, l), at most three AND gates, and the graph's
 structural hashing shares equal gates across all functions. A BDD variable
@@ -85,11 +92,21 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
                                  game.sys_bits_msb_first)
     initial = initial_state & strategy.initial
     first = game.prime(initial_state)
+    domain = bdd.exist(game.sys_next, strategy.strategy)
+    first_inputs = bdd.exist(game.sys_next, first)
+
+    def later(function) -> int:
+        return convert(game.manager.restrict(function, domain))
+
+    def start(function) -> int:
+        return convert(game.manager.restrict(function, first_inputs))
+
     outputs = []
     for bit in game.sys_bits:
-        later = convert(bdd.exist(game.sys_next, strategy.strategy & bdd.var(bit + "'")))
-        start = convert(bdd.exist(game.sys_next, first & bdd.var(bit + "'")))
-        outputs.append(graph.ite(initialised, later, start))
+        answer = bdd.var(bit + "'")
+        outputs.append(graph.ite(initialised,
+                                 later(bdd.exist(game.sys_next, strategy.strategy & answer)),
+                                 start(bdd.exist(game.sys_next, first & answer))))
     for bit, lit in zip(game.sys_bits, outputs):
         literal[bit + "'"] = lit
         graph.outputs.append((bit, lit))
@@ -98,11 +115,11 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     chosen = game.sys_next + strategy.memory_next
     memory_next = []
     for bit in strategy.memory_bits:
-        later = game.manager.and_exists(strategy.strategy,
-                                        strategy.memory_update & bdd.var(bit + "'"), chosen)
-        start = game.prime(bdd.exist(game.sys_bits + strategy.memory_bits,
-                                     initial & bdd.var(bit)))
-        memory_next.append(graph.ite(initialised, convert(later), convert(start)))
+        memory = game.manager.and_exists(strategy.strategy,
+                                         strategy.memory_update & bdd.var(bit + "'"), chosen)
+        first_memory = game.prime(bdd.exist(game.sys_bits + strategy.memory_bits,
+                                            initial & bdd.var(bit)))
+        memory_next.append(graph.ite(initialised, later(memory), start(first_memory)))
     graph.latch_next = [
         *(literal[b + "'"] for b in game.state_bits),
         *memory_next,
