@@ -101,12 +101,15 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     def start(function) -> int:
         return convert(game.manager.restrict(function, first_inputs))
 
+    # Each output bit's function ∃y'. strategy ∧ y'_b, fused (CUDD's AndAbstract):
+    # the conjunction is never built (30x30 gridworld: 1.2 s against 2.2 s).
+    and_exists = game.manager.and_exists
     outputs = []
     for bit in game.sys_bits:
         answer = bdd.var(bit + "'")
         outputs.append(graph.ite(initialised,
-                                 later(bdd.exist(game.sys_next, strategy.strategy & answer)),
-                                 start(bdd.exist(game.sys_next, first & answer))))
+                                 later(and_exists(strategy.strategy, answer, game.sys_next)),
+                                 start(and_exists(first, answer, game.sys_next))))
     for bit, lit in zip(game.sys_bits, outputs):
         literal[bit + "'"] = lit
         graph.outputs.append((bit, lit))
@@ -115,8 +118,8 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     chosen = game.sys_next + strategy.memory_next
     memory_next = []
     for bit in strategy.memory_bits:
-        memory = game.manager.and_exists(strategy.strategy,
-                                         strategy.memory_update & bdd.var(bit + "'"), chosen)
+        memory = and_exists(strategy.strategy, strategy.memory_update & bdd.var(bit + "'"),
+                            chosen)
         first_memory = game.prime(bdd.exist(game.sys_bits + strategy.memory_bits,
                                             initial & bdd.var(bit)))
         memory_next.append(graph.ite(initialised, later(memory), start(first_memory)))
