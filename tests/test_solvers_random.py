@@ -19,7 +19,7 @@ from tests.randspec import specs
 pytestmark = pytest.mark.usefixtures("eager_pool")
 
 SETTINGS = settings(
-    max_examples=170, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 
 
@@ -50,7 +50,7 @@ def test_transition_goals_match_explicit(random_spec):
         assert result.realizable == expected[init], init
 
 
-@settings(SETTINGS, max_examples=120)
+@settings(SETTINGS, max_examples=150)
 # One example in three plays its games in the pool: each of those forks one
 # (about 0.15 s here), and the pool has its own tests (test_schedule). Each
 # example solves four times (two methods, two init modes): 120 of them keep
