@@ -14,6 +14,7 @@ from __future__ import annotations
 import io
 import json
 import random
+import re
 
 import pytest
 from hypothesis import HealthCheck, event, given, settings
@@ -22,7 +23,7 @@ from hypothesis import strategies as st
 import gr1split
 from gr1split.errors import SpecError
 from gr1split.game.strategy import least_output
-from gr1split.output.aiger_format import read_aiger, write_aiger
+from gr1split.output.aiger_format import AigerError, read_aiger, write_aiger
 from gr1split.output.automaton import Automaton
 from gr1split.output.symbolic import write_symbolic
 from gr1split.output.symbolic_verify import (
@@ -512,6 +513,39 @@ def test_verify_rejects_a_node_that_points_forward(tmp_path, run_cli):
     path.write_text("\n".join(lines) + "\n")
     code, out, err = run_cli("verify", str(GRID), str(path))
     assert code == 2 and "bad node '2'" in err and "Traceback" not in err, err
+
+
+# y = a AND b as a binary file: header, output line, gate 6 as deltas 6-4, 4-2, symbols.
+TINY_AIG = b"aig 3 2 0 1 1\n6\n\x02\x02i0 a\ni1 b\no0 y\n"
+
+
+def test_binary_reader_reads_a_hand_written_circuit():
+    circuit = read_aiger(TINY_AIG)
+    assert circuit.ands == [(6, 4, 2)] and circuit.outputs == [6]
+    assert (circuit.input_names, circuit.output_names) == (["a", "b"], ["y"])
+    # A delta of two bytes: 130 = 0x82 0x01 (7 bits a byte, least significant first).
+    wide = b"aig 66 65 0 1 1\n132\n\x82\x01\x00"
+    assert read_aiger(wide).ands == [(132, 2, 2)]
+
+
+@pytest.mark.parametrize(("data", "message"), [
+    (b"aig 3 2 0 1 1\n6\n\x02", "end early"),
+    (b"aig 3 2 0 1 1\n6\n\x00\x02", "lhs > rhs0 >= rhs1"),
+    (b"aig 3 2 0 1 1\n6\n\x02\x07", "lhs > rhs0 >= rhs1"),
+    (b"aig 4 2 0 1 1\n6\n\x02\x02", "M = I + L + A"),
+    (b"aig 3 2 0 1 1\n8\n\x02\x02", "literal 8 is used but never defined"),
+], ids=["truncated", "self-loop", "negative operand", "wrong M", "undefined output"])
+def test_binary_reader_rejects_malformed_files(data, message):
+    with pytest.raises(AigerError, match=re.escape(message)):
+        read_aiger(data)
+
+
+def test_verify_of_a_truncated_circuit_exits_2(tmp_path, run_cli):
+    path = tmp_path / "c.aig"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path))
+    path.write_bytes(path.read_bytes()[:200])
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and str(path) in err and "AIGER" in err and "Traceback" not in err, err
 
 
 def test_max_nodes_stops_json_and_dot_with_exit_3(run_cli, tmp_path):
