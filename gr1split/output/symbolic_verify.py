@@ -63,7 +63,7 @@ so a violation comes with a shortest run to it.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import reduce
 
 from gr1split.errors import Location, SpecError
@@ -400,6 +400,8 @@ class _ClosedLoop:
 def verify_symbolic(controller: Controller, init: str = "forall-exists") -> SymbolicVerdict:
     """The checks of the module doc on ``controller``'s closed loop with its spec."""
     loop = _without_copies(_ClosedLoop(controller))
+    if controller.chooses_output:  # a circuit: the manager is full of its gates' BDDs
+        loop = _ClosedLoop(_moved_to_a_fresh_manager(loop.controller))
     controller = loop.controller
     game, bdd = loop.game, loop.bdd
     played = controller.initial & game.env_init
@@ -450,6 +452,23 @@ def _without_copies(loop: _ClosedLoop) -> _ClosedLoop:
                       controller.chooses_output, controller.shown, controller.notes,
                       memory=controller.memory)
     return _ClosedLoop(lean)
+
+
+def _moved_to_a_fresh_manager(controller: Controller) -> Controller:
+    """The controller in a new manager with the same variable order.
+
+    Rebuilding a circuit gate by gate leaves CUDD's unique table and cache
+    sized for every gate's BDD (40x40 gridworld: 4.8 million nodes at the
+    peak, 1.2 million live once the step is built). The checks' fixpoints
+    run faster in a manager that holds the loop alone: there the memory
+    certificate took 10–11 s against 15–16 s, for 1.2 s of copying.
+    """
+    old = controller.game.bdd
+    manager = make_manager(controller.game.manager.backend, reorder="never")
+    manager.bdd.declare(*(old.var_at_level(level) for level in range(len(old.vars))))
+    return replace(controller, game=SymbolicGame(controller.game.spec, manager),
+                   initial=old.copy(controller.initial, manager.bdd),
+                   step=old.copy(controller.step, manager.bdd))
 
 
 def _initial(loop: _ClosedLoop, played, init: str) -> None:
