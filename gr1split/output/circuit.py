@@ -14,8 +14,9 @@ so the first step is told apart by ``initialised`` = 0:
   ``memory_update(s, m, x', y')``;
 - in both, the state latches take (x', y') and ``initialised`` takes 1.
 
-Outside the strategy's domain D(s, m, x') = ∃y'. strategy (unreachable
-states and inputs ρe forbids) a step's answer is never played, so each later
+Outside the strategy's domain D(s, m, x') = ∃y'. strategy (states outside
+the region a memory value's moves cover, which no play reaches, and inputs
+ρe forbids) a step's answer is never played, so each later
 function is first restricted to D (CUDD's generalized cofactor: equal to the
 function on D, whatever is smallest elsewhere), and each first-step function
 to the initial inputs. On the 40x40 gridworld (10 goals) the functions
