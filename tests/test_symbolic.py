@@ -27,7 +27,6 @@ from gr1split.output.aiger_format import AigerError, read_aiger, write_aiger
 from gr1split.output.automaton import Automaton
 from gr1split.output.symbolic import write_symbolic
 from gr1split.output.symbolic_verify import (
-    _ClosedLoop,
     _without_copies,
     load_controller,
     verify_symbolic,
@@ -434,8 +433,8 @@ def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
         path = tmp_path / name
         path.write_text("\n".join(text) + "\n")
         controller = load_controller(str(path), spec)
-        lean = _without_copies(_ClosedLoop(controller))
-        assert (len(lean.controller.bits) < len(controller.bits)) == dropped, name
+        lean = _without_copies(controller)
+        assert (len(lean.bits) < len(controller.bits)) == dropped, name
         verdict = verify_symbolic(controller)
         assert verdict.ok, (name, verdict.problem)
         counts.append(verdict.reachable)

@@ -399,10 +399,11 @@ class _ClosedLoop:
 
 def verify_symbolic(controller: Controller, init: str = "forall-exists") -> SymbolicVerdict:
     """The checks of the module doc on ``controller``'s closed loop with its spec."""
-    loop = _without_copies(_ClosedLoop(controller))
-    if controller.chooses_output:  # a circuit: the manager is full of its gates' BDDs
-        loop = _ClosedLoop(_moved_to_a_fresh_manager(loop.controller))
-    controller = loop.controller
+    circuit = controller.chooses_output
+    controller = _without_copies(controller)
+    if circuit:  # the manager is full of the gates' BDDs
+        controller = _moved_to_a_fresh_manager(controller)
+    loop = _ClosedLoop(controller)
     game, bdd = loop.game, loop.bdd
     played = controller.initial & game.env_init
     if controller.chooses_output and init == "all":
@@ -421,37 +422,44 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists") -> Symb
                            certified)
 
 
-def _without_copies(loop: _ClosedLoop) -> _ClosedLoop:
-    """The loop without the controller's copies of state bits, when they are copies.
+def _without_copies(controller: Controller) -> Controller:
+    """The controller without its copies of state bits, when they are copies.
 
     A copy bit (a circuit's latch named after a state bit) is a copy when
-    equality with its bit is an inductive invariant: every initial (s, c)
-    has it, and every move of the loop from a pair that has it leads to one
-    that has it. Then every reachable pair is fixed by its other parts, and
-    the loop over those (the copies replaced by their bits in the step) has
-    the same runs: every check runs there, with half the variables of a
-    circuit's loop. Returns the loop itself when there are no copies, or the
-    equality is not inductive (then the copies are checked as the bits they are).
+    equality with its bit is an inductive invariant of the closed loop:
+    every initial (s, c) has it, and every move from a pair that has it
+    leads to one that has it. The second part holds at once when every step
+    sets each copy to its bit's next value (gr1split's circuits do: one
+    conjunction with the step, whose result is false); otherwise it is
+    checked on the loop's moves. Then every reachable pair is fixed by its other parts, and the
+    loop over those (the copies replaced by their bits in the step) has the
+    same runs: every check runs there, with half the variables of a
+    circuit's loop. Returns the controller itself when there are no copies,
+    or the equality is not inductive (then the copies are checked as the
+    bits they are).
     """
-    controller, bdd = loop.controller, loop.bdd
+    bdd = controller.game.bdd
     if not controller.copies:
-        return loop
+        return controller
     same = same_next = bdd.true
     for copy, bit in controller.copies.items():
         same &= bdd.apply("equiv", bdd.var(copy), bdd.var(bit))
         same_next &= bdd.apply("equiv", bdd.var(copy + "'"), bdd.var(bit + "'"))
-    if (controller.initial & ~same != bdd.false
-            or same & loop.moves & ~same_next != bdd.false):
-        return loop
+    step, false = controller.step, bdd.false
+    if controller.initial & ~same != false:
+        return controller
+    if step & ~same_next != false:
+        if same & controller.game.env_trans & step & ~same_next != false:
+            return controller
     manager = controller.game.manager
     copies = list(controller.copies)
-    step = manager.and_exists(controller.step, same & same_next,
-                              copies + [c + "'" for c in copies])
-    lean = Controller(controller.game, [b for b in controller.bits if b not in controller.copies],
-                      manager.and_exists(controller.initial, same, copies), step,
+    return Controller(controller.game,
+                      [b for b in controller.bits if b not in controller.copies],
+                      manager.and_exists(controller.initial, same, copies),
+                      manager.and_exists(step, same & same_next,
+                                         copies + [c + "'" for c in copies]),
                       controller.chooses_output, controller.shown, controller.notes,
                       memory=controller.memory)
-    return _ClosedLoop(lean)
 
 
 def _moved_to_a_fresh_manager(controller: Controller) -> Controller:
