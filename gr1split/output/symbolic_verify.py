@@ -431,12 +431,12 @@ def _without_copies(controller: Controller) -> Controller:
     leads to one that has it. The second part holds at once when every step
     sets each copy to its bit's next value (gr1split's circuits do: one
     conjunction with the step, whose result is false); otherwise it is
-    checked on the loop's moves. Then every reachable pair is fixed by its other parts, and the
-    loop over those (the copies replaced by their bits in the step) has the
-    same runs: every check runs there, with half the variables of a
-    circuit's loop. Returns the controller itself when there are no copies,
-    or the equality is not inductive (then the copies are checked as the
-    bits they are).
+    checked on the loop's moves. Then every reachable pair is fixed by its
+    other parts, and the loop over those (the copies replaced by their bits
+    in the step) has the same runs: every check runs there, with half the
+    variables of a circuit's loop. Returns the controller itself when there
+    are no copies, or the equality is not inductive (then the copies are
+    checked as the bits they are).
     """
     bdd = controller.game.bdd
     if not controller.copies:
