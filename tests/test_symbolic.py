@@ -15,6 +15,7 @@ import io
 import json
 import random
 import re
+from dataclasses import replace
 
 import pytest
 from hypothesis import HealthCheck, event, given, settings
@@ -439,6 +440,26 @@ def test_state_copies_are_dropped_only_when_they_are_copies(tmp_path):
         assert verdict.ok, (name, verdict.problem)
         counts.append(verdict.reachable)
     assert counts[0] == counts[1]
+
+
+def test_copies_that_differ_only_on_forbidden_inputs_are_still_dropped(tmp_path):
+    """A latch may leave its bit's value on an input ρe forbids: the equality is then
+    not implied by the step but still inductive on the loop's moves."""
+    spec = gr1split.load_spec(GRID)
+    path = tmp_path / "c.aag"
+    path.write_text("\n".join(aag_lines(spec)) + "\n")
+    controller = load_controller(str(path), spec)
+    game, bdd = controller.game, controller.game.bdd
+    copy = next(iter(controller.copies))
+    flipped = bdd.let({copy + "'": ~bdd.var(copy + "'")}, controller.step)
+    odd = replace(controller, step=(controller.step & game.env_trans) | (flipped & ~game.env_trans))
+    assert odd.step != controller.step
+    assert len(_without_copies(odd).bits) < len(odd.bits)
+    verdict, reference = verify_symbolic(odd), verify_symbolic(controller)
+    assert verdict.ok and verdict.reachable == reference.reachable > 0, verdict.problem
+    # Flipped on the legal inputs, the latch is no copy: the copies are kept.
+    legal = bdd.let({copy + "'": ~bdd.var(copy + "'")}, controller.step & game.env_trans)
+    assert len(_without_copies(replace(controller, step=legal)).bits) == len(controller.bits)
 
 
 # ------------------------------------------------------------ the files and the CLI
