@@ -53,8 +53,8 @@ def test_transition_goals_match_explicit(random_spec):
 @settings(SETTINGS, max_examples=150)
 # One example in three plays its games in the pool: each of those forks one
 # (about 0.15 s here), and the pool has its own tests (test_schedule). Each
-# example solves four times (two methods, two init modes): 120 of them keep
-# the suite under CI's 10 minutes.
+# example solves four times (two methods, two init modes): 150 of them keep
+# the suite under CI's 10 minutes (make test runs it in two processes).
 @given(specs(singleton_goals=True), st.sampled_from([1, 1, 2]))
 def test_decomposed_matches_monolithic_and_explicit(random_spec, jobs):
     _, expected = solve(random_spec.game)

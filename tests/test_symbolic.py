@@ -451,15 +451,19 @@ def test_copies_that_differ_only_on_forbidden_inputs_are_still_dropped(tmp_path)
     controller = load_controller(str(path), spec)
     game, bdd = controller.game, controller.game.bdd
     copy = next(iter(controller.copies))
-    flipped = bdd.let({copy + "'": ~bdd.var(copy + "'")}, controller.step)
-    odd = replace(controller, step=(controller.step & game.env_trans) | (flipped & ~game.env_trans))
+
+    def flipped(step):
+        return bdd.let({copy + "'": ~bdd.var(copy + "'")}, step)
+
+    odd = replace(controller, step=(controller.step & game.env_trans)
+                  | (flipped(controller.step) & ~game.env_trans))
     assert odd.step != controller.step
     assert len(_without_copies(odd).bits) < len(odd.bits)
     verdict, reference = verify_symbolic(odd), verify_symbolic(controller)
     assert verdict.ok and verdict.reachable == reference.reachable > 0, verdict.problem
     # Flipped on the legal inputs, the latch is no copy: the copies are kept.
-    legal = bdd.let({copy + "'": ~bdd.var(copy + "'")}, controller.step & game.env_trans)
-    assert len(_without_copies(replace(controller, step=legal)).bits) == len(controller.bits)
+    legal = replace(controller, step=flipped(controller.step & game.env_trans))
+    assert len(_without_copies(legal).bits) == len(controller.bits)
 
 
 # ------------------------------------------------------------ the files and the CLI
