@@ -223,13 +223,14 @@ class Killer:
     def close(self, cluster) -> None:
         """Back to two live workers for the module's next tests.
 
-        The nannies restart the killed workers. Once, in a full suite run,
-        a nanny closed after its worker's second kill instead, and no worker
-        came back in 60 s: then the cluster gets one more worker.
+        The nannies restart the killed workers, in 1 to 3 s here. Now and
+        then (one suite run in several) a nanny closes after its worker's
+        second kill instead, and no worker comes back: after 20 s the
+        cluster gets one more worker (a 60 s wait cost this test 70 s).
         """
         self.observer.unsubscribe_topic(remote.TOPIC)
         try:
-            self.observer.wait_for_workers(2, timeout=60)
+            self.observer.wait_for_workers(2, timeout=20)
         except TimeoutError:
             cluster.scale(len(cluster.worker_spec) + 1)
             self.observer.wait_for_workers(2, timeout=60)

@@ -74,16 +74,27 @@ def bits_of(spec, values: tuple, primed: str = "", only=None) -> dict:
 
 
 class LoadedStrategy:
-    """A symbolic strategy file read back with dd's own loader, stepped as README.md does."""
+    """A symbolic strategy file read back with dd's own loader, stepped as README.md does.
 
-    def __init__(self, path, spec, tmp_path, monkeypatch):
+    With ``public_loader`` the file goes through ``bdd.load``, exactly as
+    README.md shows. Otherwise through the same parser (``dd._copy._load_json``)
+    with its node table in memory: ``bdd.load`` keeps that table in a shelve
+    file, and takes 6.6 s instead of 1.8 s on the 28k nodes of fastslow_ICRA.
+    """
+
+    def __init__(self, path, spec, tmp_path, monkeypatch, public_loader: bool = False):
+        import dd._copy
         import dd.autoref
 
-        monkeypatch.chdir(tmp_path)  # dd's loader keeps a scratch folder in the working folder
         self.spec = spec
         self.header = json.loads(path.read_text())["gr1split"]
         self.bdd = dd.autoref.BDD()
-        self.roots = self.bdd.load(str(path))
+        if public_loader:
+            monkeypatch.chdir(tmp_path)  # bdd.load keeps its shelve in the working folder
+            self.roots = self.bdd.load(str(path))
+        else:
+            with path.open() as stream:
+                self.roots = dd._copy._load_json(stream, self.bdd, False, {})
         self.memory_bits = self.header["memory"]["bits"]
 
     def memory(self, assignment: dict, primed: str = "") -> int:
@@ -134,8 +145,9 @@ def random_runs(automaton: Automaton, rng: random.Random, runs: int = 4, steps: 
         yield walk
 
 
-def check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng):
-    loaded = LoadedStrategy(path, spec, tmp_path, monkeypatch)
+def check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng,
+                                public_loader=False):
+    loaded = LoadedStrategy(path, spec, tmp_path, monkeypatch, public_loader)
     n_env = len(spec.env_vars)
     for walk in random_runs(automaton, rng):
         first = walk[0]
@@ -178,7 +190,8 @@ def check_circuit_matches(spec, init, automaton, text: bytes, rng, runs: int = 4
             assert state == automaton.states[node]
 
 
-def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", seed=0):
+def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", seed=0,
+                              public_loader=False):
     """Both forms of the symbolic strategy against the automaton; both verify."""
     rng = random.Random(seed)
     explicit = synthesize(spec, method=method, init=init, jobs=1)
@@ -190,7 +203,8 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
     path = tmp_path / "s.json"
     with path.open("w") as stream:
         write_symbolic(symbolic.strategy, stream)
-    check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng)
+    check_symbolic_file_matches(spec, init, automaton, path, tmp_path, monkeypatch, rng,
+                                public_loader)
     verdict = verify_symbolic(load_controller(str(path), spec), init)
     assert verdict.ok, (verdict.problem, verdict.run)
     assert verdict.reachable == len(automaton.states)
@@ -225,7 +239,7 @@ def test_conformance_symbolic_strategies(name, init, tmp_path, monkeypatch):
 @pytest.mark.parametrize("method", ["monolithic", "decompose"])
 def test_bundled_symbolic_strategy(method, tmp_path, monkeypatch):
     symbolic_matches_explicit(gr1split.load_spec(SPECS / "grid_5x5_n2.yaml"), "forall-exists",
-                              tmp_path, monkeypatch, method)
+                              tmp_path, monkeypatch, method, public_loader=True)
 
 
 @SETTINGS
