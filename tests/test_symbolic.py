@@ -242,6 +242,19 @@ def test_bundled_symbolic_strategy(method, tmp_path, monkeypatch):
                               tmp_path, monkeypatch, method, public_loader=True)
 
 
+@pytest.mark.parametrize("init", ["forall-exists", "all"])
+def test_the_circuit_built_on_dd_autoref_matches(init):
+    """The circuit builder reads BDD edges by their integer ids, which each backend
+    writes its own way (dd.autoref's are signed)."""
+    spec = gr1split.load_spec(SPECS / "grid_5x5_n2.yaml")
+    automaton = synthesize(spec, init=init, jobs=1).automaton
+    symbolic = synthesize_symbolic(spec, circuit=True, init=init, jobs=1, bdd="autoref")
+    assert symbolic.strategy.game.manager.backend == "autoref"
+    buffer = io.BytesIO()
+    write_aiger(symbolic.circuit, buffer, True)
+    check_circuit_matches(spec, init, automaton, buffer.getvalue(), random.Random(0))
+
+
 @SETTINGS
 @given(specs(), st.sampled_from(["forall-exists", "all"]), st.integers(0, 9))
 def test_random_symbolic_strategies(tmp_path_factory, random_spec, init, seed):

@@ -124,6 +124,21 @@ class Manager:
             return dd.cudd.restrict(u, care)
         return u
 
+    def edge_splitter(self):
+        """A function ``u -> (key, negated)``: ``key`` names u's regular node (the same
+        for ``u`` and ``~u``; TRUE and FALSE share one), ``negated`` is 1 on a
+        complemented edge, else 0. It reads the edge's integer id: CUDD's is the
+        pointer, complement in the lowest bit; dd.autoref's is signed."""
+        if self.backend == "cudd":
+            def split(u):
+                k = int(u)
+                return k & ~1, k & 1
+        else:
+            def split(u):
+                k = int(u)
+                return abs(k), int(k < 0)
+        return split
+
     def node_count(self) -> int:
         """Live nodes in the manager.
 

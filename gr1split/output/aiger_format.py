@@ -49,14 +49,15 @@ class AndInverterGraph:
         """The literal of a ∧ b, folding constants and reusing an equal gate."""
         if a < b:
             a, b = b, a
-        if b == FALSE or a == b ^ 1:
-            return FALSE
-        if b == TRUE or a == b:
-            return a
+        if b <= TRUE:  # a ∧ FALSE, a ∧ TRUE
+            return a if b == TRUE else FALSE
+        if a ^ b <= 1:  # a ∧ a, a ∧ ¬a
+            return a if a == b else FALSE
         gate = self._gates.get((a, b))
         if gate is None:
-            self.ands.append((a, b))
-            gate = self._gates[(a, b)] = 2 * self.max_variable
+            ands = self.ands
+            ands.append((a, b))
+            gate = self._gates[(a, b)] = 2 * (len(self.inputs) + len(self.latches) + len(ands))
         return gate
 
     def disj(self, a: int, b: int) -> int:
@@ -66,15 +67,12 @@ class AndInverterGraph:
         """The literal of (c ∧ t) ∨ (¬c ∧ e)."""
         if t == e:
             return t
-        if t == TRUE:
-            return self.disj(c, e)
-        if t == FALSE:
-            return self.conj(c ^ 1, e)
-        if e == FALSE:
-            return self.conj(c, t)
-        if e == TRUE:
-            return self.disj(c ^ 1, t)
-        return self.disj(self.conj(c, t), self.conj(c ^ 1, e))
+        if t <= TRUE:  # c ∨ e, ¬c ∧ e
+            return self.conj(c ^ 1, e ^ 1) ^ 1 if t == TRUE else self.conj(c ^ 1, e)
+        if e <= TRUE:  # ¬c ∨ t, c ∧ t
+            return self.conj(c, t ^ 1) ^ 1 if e == TRUE else self.conj(c, t)
+        conj = self.conj
+        return conj(conj(c, t) ^ 1, conj(c ^ 1, e) ^ 1) ^ 1
 
 
 def write_aiger(graph: AndInverterGraph, stream: IO[bytes], binary: bool) -> None:
@@ -89,17 +87,16 @@ def write_aiger(graph: AndInverterGraph, stream: IO[bytes], binary: bool) -> Non
     lines += [str(lit) for _, lit in graph.outputs]
     stream.write(("\n".join(lines) + "\n").encode("ascii"))
     first_gate = n_in + n_latch + 1
-    chunk: list[bytes] = []
-    for k, (a, b) in enumerate(graph.ands):
-        lhs = 2 * (first_gate + k)
-        if binary:
-            chunk.append(_varint(lhs - a) + _varint(a - b))
-        else:
-            chunk.append(f"{lhs} {a} {b}\n".encode("ascii"))
-        if len(chunk) >= 65536:
-            stream.write(b"".join(chunk))
-            chunk.clear()
-    stream.write(b"".join(chunk))
+    if binary:
+        _write_binary_ands(graph.ands, 2 * first_gate, stream)
+    else:
+        chunk: list[bytes] = []
+        for k, (a, b) in enumerate(graph.ands):
+            chunk.append(f"{2 * (first_gate + k)} {a} {b}\n".encode("ascii"))
+            if len(chunk) >= 65536:
+                stream.write(b"".join(chunk))
+                chunk.clear()
+        stream.write(b"".join(chunk))
     symbols = [f"i{k} {name}" for k, name in enumerate(graph.inputs)]
     symbols += [f"l{k} {name}" for k, name in enumerate(graph.latches)]
     symbols += [f"o{k} {name}" for k, (name, _) in enumerate(graph.outputs)]
@@ -109,14 +106,23 @@ def write_aiger(graph: AndInverterGraph, stream: IO[bytes], binary: bool) -> Non
     stream.write(tail.encode("utf-8"))
 
 
-def _varint(value: int) -> bytes:
-    """AIGER's delta code: 7 bits a byte, least significant first, high bit = more."""
+def _write_binary_ands(ands: list[tuple[int, int]], first_lhs: int, stream: IO[bytes]) -> None:
+    """Each gate as its two deltas lhs - rhs0 and rhs0 - rhs1 in AIGER's code: 7 bits a
+    byte, least significant first, the high bit set on every byte but the last."""
     out = bytearray()
-    while value >= 0x80:
-        out.append(value & 0x7F | 0x80)
-        value >>= 7
-    out.append(value)
-    return bytes(out)
+    append = out.append
+    lhs = first_lhs
+    for a, b in ands:
+        for value in (lhs - a, a - b):
+            while value >= 0x80:
+                append(value & 0x7F | 0x80)
+                value >>= 7
+            append(value)
+        lhs += 2
+        if len(out) >= 1 << 20:
+            stream.write(bytes(out))
+            out.clear()
+    stream.write(bytes(out))
 
 
 class AigerError(ValueError):

@@ -36,7 +36,7 @@ another.
 from __future__ import annotations
 
 from gr1split.game.strategy import least_output
-from gr1split.output.aiger_format import FALSE, TRUE, AndInverterGraph
+from gr1split.output.aiger_format import TRUE, AndInverterGraph
 from gr1split.output.symbolic import SymbolicStrategy, header
 
 INITIALISED = "initialised"
@@ -65,27 +65,30 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     literal = {b + "'": graph.input_literal(k) for k, b in enumerate(game.env_bits)}
     literal.update({b: graph.latch_literal(k) for k, b in enumerate(latch_bits)})
     initialised = graph.latch_literal(len(latch_bits))
-    built: dict[int, int] = {}  # BDD node (by its id) -> literal
+    built: dict[int, int] = {}  # BDD node (by its id, regular) -> literal
     alive = []  # every converted BDD stays referenced: a freed node's id could be reused
+    split = game.manager.edge_splitter()
+    true_key, true_negated = split(bdd.true)
+    ite, succ = graph.ite, bdd.succ
 
     def convert(u) -> int:
         """The literal of BDD ``u`` under ``literal``."""
         alive.append(u)
-        return _literal(u)
+        # By level: no node is made while converting, so no reordering moves a level.
+        # (None for the bits no function reads: the next memory bits.)
+        by_level = [literal.get(bdd.var_at_level(level)) for level in range(len(bdd.vars))]
 
-    def _literal(u) -> int:
-        if u == bdd.true:
-            return TRUE
-        if u == bdd.false:
-            return FALSE
-        negated = bool(u.negated)
-        regular = ~u if negated else u
-        key = int(regular)
-        lit = built.get(key)
-        if lit is None:
-            lit = graph.ite(literal[regular.var], _literal(regular.high), _literal(regular.low))
-            built[key] = lit
-        return lit ^ int(negated)
+        def literal_of(u) -> int:
+            key, negated = split(u)
+            if key == true_key:
+                return TRUE ^ negated ^ true_negated
+            lit = built.get(key)
+            if lit is None:
+                level, low, high = succ(u)  # the regular node's children, either polarity
+                lit = built[key] = ite(by_level[level], literal_of(high), literal_of(low))
+            return lit ^ negated
+
+        return literal_of(u)
 
     # The initial answer and memory, read on the next bits: on the first step
     # the input pins carry x0 and the output pins y0.
