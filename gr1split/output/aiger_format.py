@@ -60,9 +60,6 @@ class AndInverterGraph:
             gate = self._gates[(a, b)] = 2 * (len(self.inputs) + len(self.latches) + len(ands))
         return gate
 
-    def disj(self, a: int, b: int) -> int:
-        return self.conj(a ^ 1, b ^ 1) ^ 1
-
     def ite(self, c: int, t: int, e: int) -> int:
         """The literal of (c ∧ t) ∨ (¬c ∧ e)."""
         if t == e:
