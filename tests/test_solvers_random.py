@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 import gr1split
 from tests.explicit import solve
@@ -30,8 +29,11 @@ def parsed(random_spec, slugs: bool):
     return gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
 
 
-@SETTINGS
-@given(specs(), st.booleans())
+# Two tests of 100 examples rather than one of 200 drawing the format: pytest-xdist
+# can then balance them across its processes (the suite's tail).
+@settings(SETTINGS, max_examples=100)
+@pytest.mark.parametrize("slugs", [False, True], ids=["yaml", "slugs"])
+@given(random_spec=specs())
 def test_monolithic_matches_explicit(random_spec, slugs):
     _, expected = solve(random_spec.game)
     spec = parsed(random_spec, slugs)
@@ -50,13 +52,7 @@ def test_transition_goals_match_explicit(random_spec):
         assert result.realizable == expected[init], init
 
 
-@settings(SETTINGS, max_examples=150)
-# One example in three plays its games in the pool: each of those forks one
-# (about 0.15 s here), and the pool has its own tests (test_schedule). Each
-# example solves four times (two methods, two init modes): 150 of them keep
-# the suite under CI's 10 minutes (make test runs it in two processes).
-@given(specs(singleton_goals=True), st.sampled_from([1, 1, 2]))
-def test_decomposed_matches_monolithic_and_explicit(random_spec, jobs):
+def decomposed_matches(random_spec, jobs: int) -> None:
     _, expected = solve(random_spec.game)
     spec = parsed(random_spec, False)
     for init in ("forall-exists", "all"):
@@ -64,3 +60,20 @@ def test_decomposed_matches_monolithic_and_explicit(random_spec, jobs):
         monolithic = gr1split.check(spec, method="monolithic", init=init)
         assert decomposed.method == "decompose"
         assert decomposed.realizable == monolithic.realizable == expected[init], init
+
+
+# Each example solves four times (two methods, two init modes); 100 in this
+# process and 50 in the pool keep the suite under CI's 10 minutes (make test
+# runs it in two processes), as two tests that pytest-xdist can balance.
+@settings(SETTINGS, max_examples=100)
+@given(specs(singleton_goals=True))
+def test_decomposed_matches_monolithic_and_explicit(random_spec):
+    decomposed_matches(random_spec, jobs=1)
+
+
+# Each example forks a pool (about 0.15 s here); the pool has its own tests
+# (test_schedule).
+@settings(SETTINGS, max_examples=50)
+@given(specs(singleton_goals=True))
+def test_decomposed_in_the_pool_matches_monolithic_and_explicit(random_spec):
+    decomposed_matches(random_spec, jobs=2)
