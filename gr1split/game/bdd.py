@@ -16,7 +16,7 @@ from __future__ import annotations
 import sys
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 BACKENDS = ("cudd", "autoref")
@@ -95,7 +95,10 @@ class Manager:
     # Live nodes "auto" measures growth from: those the encoding left, plus
     # results held since (see :meth:`hold_results`).
     baseline_nodes: int | None = None
-    _counted: tuple[float, int] = (float("-inf"), 0)  # (when, live nodes) of the last count
+    # (when, live nodes) of the last count. A new manager holds no BDD: the
+    # count 0 of its creation stands for NODE_COUNT_SECONDS, so a small spec's
+    # encoding (14x14 per-cell, n = 2: 20 ms) is not counted twice.
+    _counted: tuple[float, int] = field(default_factory=lambda: (time.perf_counter(), 0))
 
 
     def and_exists(self, u, v, qvars):
