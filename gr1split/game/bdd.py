@@ -80,6 +80,8 @@ AUTO_REORDER_ENCODING_NODES = 1_000_000
 # more on a large one); the watchers, called per formula and per ring, reuse
 # a count this many seconds old.
 NODE_COUNT_SECONDS = 0.05
+# Scratch variables (Manager.copies_below): a prefix no spec variable can have.
+SCRATCH_PREFIX = "@copy@"
 
 
 @dataclass
@@ -95,6 +97,7 @@ class Manager:
     # Live nodes "auto" measures growth from: those the encoding left, plus
     # results held since (see :meth:`hold_results`).
     baseline_nodes: int | None = None
+    scratch: set[str] = field(default_factory=set)  # see copies_below
     # (when, live nodes) of the last count. A new manager holds no BDD: the
     # count 0 of its creation stands for NODE_COUNT_SECONDS, so a small spec's
     # encoding (14x14 per-cell, n = 2: 20 ms) is not counted twice.
@@ -126,6 +129,27 @@ class Manager:
 
             return dd.cudd.restrict(u, care)
         return u
+
+    def copies_below(self, names: list[str]) -> dict[str, str]:
+        """For each of ``names``, a scratch variable just below it (CUDD only): name -> copy.
+
+        Each copy is declared once, below its bit, or below the bit's next
+        copy when that follows it (a bit and its next copy stay one group).
+        Copies are for BDDs that a computation quantifies away before it
+        returns (:func:`gr1split.game.strategy.least_output`); the names are
+        in :attr:`scratch`, which the strategy file leaves out.
+        """
+        bdd = self.bdd
+        copies = {name: SCRATCH_PREFIX + name for name in names}
+        for name, copy in copies.items():
+            if copy in self.scratch:
+                continue
+            level = bdd.level_of_var(name) + 1
+            if level < len(bdd.vars) and bdd.var_at_level(level) == name + "'":
+                level += 1
+            bdd.insert_var(copy, level)
+            self.scratch.add(copy)
+        return copies
 
     def edge_splitter(self):
         """A function ``u -> (key, negated)``: ``key`` names u's regular node (the same

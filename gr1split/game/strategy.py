@@ -71,9 +71,37 @@ def choose_moves(game: SymbolicGame, levels: list):
 def least_output(game: SymbolicGame, relation, bits: list[str]):
     """Keep, for each assignment of the other variables, the least value of ``bits``.
 
-    Bits are fixed one at a time, in the given order: a bit is 0 wherever the
-    relation allows 0 for it (given the bits fixed before it).
+    The value of ``bits`` is the binary number they spell, the first bit most
+    significant. With CUDD, with a copy z_b of each bit b declared just below
+    it (:meth:`~gr1split.game.bdd.Manager.copies_below`),
+
+        least(R) = R ∧ ¬∃z. R[b := z_b] ∧ (z < b),
+
+    the moves with no smaller value beside them: one and-exists over the
+    relation renamed (40x40 gridworld, the ten games' relations: 11.3 s
+    against 25.3 s bit by bit, the same BDDs). dd.autoref cannot place a copy
+    beside its bit (a copy at the bottom makes the renaming crawl), so there
+    the bits are fixed one at a time: a bit is 0 wherever the relation
+    allows 0 for it, given the bits fixed before it.
     """
+    if game.manager.backend == "cudd":
+        return _least_by_comparison(game, relation, bits)
+    return _least_bit_by_bit(game, relation, bits)
+
+
+def _least_by_comparison(game: SymbolicGame, relation, bits: list[str]):
+    bdd = game.bdd
+    copies = game.manager.copies_below(bits)
+    smaller = bdd.false  # z < b on the bits from k on, built from the last bit up
+    for name in reversed(bits):
+        b, z = bdd.var(name), bdd.var(copies[name])
+        smaller = (~z & b) | (bdd.apply("equiv", z, b) & smaller)
+    renamed = bdd.let({name: bdd.var(copy) for name, copy in copies.items()}, relation)
+    beaten = game.manager.and_exists(renamed, smaller, list(copies.values()))
+    return relation & ~beaten
+
+
+def _least_bit_by_bit(game: SymbolicGame, relation, bits: list[str]):
     bdd = game.bdd
     for k, name in enumerate(bits):
         bit = bdd.var(name)

@@ -170,7 +170,12 @@ def write_symbolic(strategy: SymbolicStrategy, stream: IO[str]) -> int:
     file as it is and ``json.load`` sees the header as the key ``gr1split``.
     """
     bdd = strategy.game.bdd
-    levels = {var: bdd.level_of_var(var) for var in sorted(bdd.vars, key=bdd.level_of_var)}
+    # The file's levels: the manager's order without its scratch variables
+    # (Manager.copies_below), numbered from 0.
+    scratch = strategy.game.manager.scratch
+    written = [var for var in sorted(bdd.vars, key=bdd.level_of_var) if var not in scratch]
+    levels = {var: k for k, var in enumerate(written)}
+    file_level = {bdd.level_of_var(var): k for var, k in levels.items()}
     stream.write("{\n")
     stream.write(f'"gr1split": {json.dumps(header(strategy))}, '
                  f'"level_of_var": {json.dumps(levels)},\n')
@@ -188,7 +193,7 @@ def write_symbolic(strategy: SymbolicStrategy, stream: IO[str]) -> int:
         level, low, high = bdd.succ(regular)
         low, high = text(low), text(high)
         found = number_of[key] = len(number_of) + 2  # numbered after its children
-        lines.append(f'"{found}": [{level}, {low}, {high}],\n')
+        lines.append(f'"{found}": [{file_level[level]}, {low}, {high}],\n')
         if len(lines) >= 10_000:
             stream.write("".join(lines))
             lines.clear()
