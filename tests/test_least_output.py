@@ -45,8 +45,6 @@ def test_both_forms_give_the_same_least_output(random_spec, rnd, reorder):
         (random_set(game, rnd, every_bit), list(reversed(game.env_next))),
     ]
     for relation, bits in cases:
-        if not bits:
-            continue
         least = _least_by_comparison(game, relation, bits)
         assert least == _least_bit_by_bit(game, relation, bits)
         # Nothing of the scratch copies is left in the answer.

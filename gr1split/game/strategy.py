@@ -90,6 +90,8 @@ def least_output(game: SymbolicGame, relation, bits: list[str]):
 
 
 def _least_by_comparison(game: SymbolicGame, relation, bits: list[str]):
+    if not bits:  # (a spec with no variables of that side)
+        return relation
     bdd = game.bdd
     copies = game.manager.copies_below(bits)
     smaller = bdd.false  # z < b on the bits from k on, built from the last bit up
