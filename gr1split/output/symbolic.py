@@ -179,41 +179,32 @@ def write_symbolic(strategy: SymbolicStrategy, stream: IO[str]) -> int:
     stream.write("{\n")
     stream.write(f'"gr1split": {json.dumps(header(strategy))}, '
                  f'"level_of_var": {json.dumps(levels)},\n')
-    true = bdd.true
-    false = ~true
-    number_of: dict[int, int] = {}  # a regular node (by its id) -> its number in the file
+    split = strategy.game.manager.edge_splitter()
+    true_key, true_negated = split(bdd.true)
+    number_of: dict[int, int] = {}  # a regular node (by its key) -> its number in the file
     lines: list[str] = []
 
-    def number(regular) -> int:
-        """The file's number of a regular (uncomplemented) non-constant node, written first."""
-        key = int(regular)
-        found = number_of.get(key)
-        if found is not None:
-            return found
-        level, low, high = bdd.succ(regular)
-        low, high = text(low), text(high)
-        found = number_of[key] = len(number_of) + 2  # numbered after its children
-        lines.append(f'"{found}": [{file_level[level]}, {low}, {high}],\n')
-        if len(lines) >= 10_000:
-            stream.write("".join(lines))
-            lines.clear()
-        return found
-
     def signed(u) -> int:
-        """An edge as the file writes it in "roots": 1, -1, or a signed node number."""
-        if u == true:
-            return 1
-        if u == false:
-            return -1
-        return -number(~u) if u.negated else number(u)
+        """An edge as the file writes it: 1 (TRUE), -1 (FALSE), or a signed node number
+        (negative when complemented); a node is written after its children."""
+        key, negated = split(u)
+        if key == true_key:
+            return -1 if negated ^ true_negated else 1
+        found = number_of.get(key)
+        if found is None:
+            level, low, high = bdd.succ(u)  # the regular node's children, either polarity
+            low, high = text(low), text(high)
+            found = number_of[key] = len(number_of) + 2  # numbered after its children
+            lines.append(f'"{found}": [{file_level[level]}, {low}, {high}],\n')
+            if len(lines) >= 10_000:
+                stream.write("".join(lines))
+                lines.clear()
+        return -found if negated else found
 
     def text(u) -> str:
         """An edge inside a node: "T", "F", or a signed node number."""
-        if u == true:
-            return '"T"'
-        if u == false:
-            return '"F"'
-        return str(signed(u))
+        edge = signed(u)
+        return '"T"' if edge == 1 else '"F"' if edge == -1 else str(edge)
 
     roots = {name: signed(getattr(strategy, name)) for name in ROOTS}
     stream.write("".join(lines))
