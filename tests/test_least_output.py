@@ -8,6 +8,8 @@ for current bits, under every reordering policy.
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -16,6 +18,9 @@ import gr1split
 from gr1split.game.bdd import SCRATCH_PREFIX, cudd_available
 from gr1split.game.encode import encode_spec
 from gr1split.game.strategy import _least_bit_by_bit, _least_by_comparison
+from gr1split.output.symbolic import write_symbolic
+from gr1split.solve import synthesize_symbolic
+from tests.conftest import SPECS
 from tests.randspec import specs
 
 pytestmark = pytest.mark.skipif(not cudd_available(), reason="dd.cudd is not installed")
@@ -57,12 +62,6 @@ def test_both_forms_give_the_same_least_output(random_spec, rnd, reorder):
 def test_the_strategy_file_leaves_the_copies_out(tmp_path):
     """Strategies are built with the copies declared; the file lists the spec's bits and
     the memory's, at levels 0, 1, .. (what dd's loader and the verifier read)."""
-    import json
-
-    from gr1split.output.symbolic import write_symbolic
-    from gr1split.solve import synthesize_symbolic
-    from tests.conftest import SPECS
-
     spec = gr1split.load_spec(SPECS / "grid_5x5_n2.yaml")
     symbolic = synthesize_symbolic(spec, jobs=1)
     assert symbolic.strategy.game.manager.scratch  # least_output declared its copies
