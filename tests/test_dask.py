@@ -13,6 +13,7 @@ test but the missing-extra ones skips.
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import sys
@@ -52,14 +53,22 @@ pytestmark = [pytest.mark.filterwarnings("ignore:Port .* is already in use:UserW
 
 @pytest.fixture(scope="module")
 def cluster():
-    """Two worker processes of one thread on 127.0.0.1, no dashboard."""
+    """Two worker processes of one thread on 127.0.0.1, no dashboard.
+
+    The scheduler runs in this process, and its INFO lines (a client came, a
+    client went: dozens a test) are kept out of the captured log, where a
+    failure's own traceback would drown in them."""
     distributed = pytest.importorskip("distributed")
+    chatty = logging.getLogger("distributed")
+    level = chatty.level
+    chatty.setLevel(logging.WARNING)
     local = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                      host="127.0.0.1", dashboard_address=None)
     try:
         yield local
     finally:
         local.close()
+        chatty.setLevel(level)
 
 
 @pytest.fixture(scope="module")
