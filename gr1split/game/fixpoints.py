@@ -44,7 +44,7 @@ class Reach:
 
     value: object
     rings: Rings | None
-    iterations: int  # cpreT evaluations
+    iterations: int  # steps of the inner νX fixpoints
     stopped_early: bool
 
 
@@ -98,13 +98,16 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
             x = upper
             while True:
                 xold = x
-                if separated:
+                if assumption == bdd.true:
+                    # ¬φi is FALSE: the step does not read X, one step is the fixpoint.
+                    x = unless if separated else target | game.cpre_transition(good)
+                elif separated:
                     x = unless | (~assumption & game.cpre(x))
                 else:
                     x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
                 x = x & upper
                 iterations += 1
-                if x == xold:
+                if x == xold or assumption == bdd.true:
                     break
             xs.append(x)
             y = y | x
@@ -135,7 +138,7 @@ class GR1Result:
 
     realizable: bool
     winning: object | None  # W, when computed to the end
-    iterations: int  # cpreT evaluations over all fixpoints
+    iterations: int  # steps of the inner νX fixpoints, over all reach fixpoints
     z_iterations: int
     rings: list[Rings] | None = None  # per guarantee j, at Z = W (for strategies)
 
