@@ -137,18 +137,18 @@ class GameResult:
     # The mode's edges, when the game spec asks for them and they are few enough.
     edges: EdgeTable | None = None
 
-    def pack(self) -> None:
+    def pack(self, manager) -> None:
         """Make the result fit to leave its process: region and strategy as one node table.
 
         BDDs do not pickle; :meth:`unpack` rebuilds them in the receiving manager.
         A game that listed its mode's edges leaves its strategy behind (the
-        table is what the receiver reads; a strategy of 40,000 nodes takes
-        0.15 s to export and as long to rebuild), so it arrives with
+        table is what the receiver reads; a strategy of 60,000 nodes takes
+        0.23 s to export and 0.09 s to rebuild), so it arrives with
         ``moves`` None.
         """
         if self.moves is not None:
             roots = [self.region] if self.edges is not None else [self.region, self.moves]
-            self.moves = export(roots)
+            self.moves = export(manager, roots)
         self.region = None
 
     def unpack(self, bdd) -> None:

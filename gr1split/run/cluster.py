@@ -399,7 +399,7 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
                                              "pid": os.getpid()})
 
             result = play(game, states, which, strategy=strategy, on_ring=on_ring)
-            result.pack()
+            result.pack(game.manager)
             nodes = game.manager.node_count()
         except Exception as exc:
             raise GameFailed(f"game {which.name} failed in a worker: "

@@ -80,7 +80,7 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
                       on_ring=lambda ring: board.ring(slot, ring, game.manager.recent_node_count()))
         if not result.won and not result.cancelled and which.target is not None:
             cancel.set()  # a chain game lost: the others' answers are not needed
-        result.pack()
+        result.pack(game.manager)
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
     finally:

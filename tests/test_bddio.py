@@ -1,0 +1,64 @@
+"""Moving BDDs between managers as node tables (gr1split.game.bddio).
+
+A table exported from one manager and restored in another that orders the
+same variables differently must give back the same functions: checked by
+their satisfying assignments, which do not depend on either order, and on
+both backends in either direction.
+"""
+
+from __future__ import annotations
+
+import pickle
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gr1split.game.bdd import cudd_available, make_manager
+from gr1split.game.bddio import export, restore
+
+NAMES = ["a", "b", "c", "d", "e"]
+BACKENDS = ["cudd", "autoref"] if cudd_available() else ["autoref"]
+
+
+def manager_with(backend: str, order: list[str]):
+    manager = make_manager(backend, reorder="never")
+    manager.bdd.declare(*order)
+    return manager
+
+
+def build(bdd, cubes: list[dict[str, bool]], negate: bool):
+    """A union of cubes, complemented when ``negate`` (so roots may be complemented edges)."""
+    union = bdd.false
+    for cube in cubes:
+        union |= bdd.cube(cube)
+    return ~union if negate else union
+
+
+def models(bdd, u) -> set[tuple]:
+    return {tuple(sorted(m.items())) for m in bdd.pick_iter(u, care_vars=NAMES)}
+
+
+cubes = st.lists(st.dictionaries(st.sampled_from(NAMES), st.booleans()), max_size=5)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(cubes, st.booleans()), min_size=1, max_size=4),
+       st.permutations(NAMES), st.sampled_from(BACKENDS), st.sampled_from(BACKENDS))
+def test_a_table_rebuilds_the_same_functions_in_another_order(roots, order, source, target):
+    there = manager_with(source, NAMES)
+    here = manager_with(target, list(order))
+    sent = [build(there.bdd, c, negate) for c, negate in roots]
+    table = pickle.loads(pickle.dumps(export(there, sent)))  # as it travels
+    received = restore(here.bdd, table)
+    assert [models(here.bdd, u) for u in received] == [models(there.bdd, u) for u in sent]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_constants_need_no_nodes(backend):
+    manager = manager_with(backend, NAMES)
+    bdd = manager.bdd
+    table = export(manager, [bdd.true, bdd.false, bdd.var("c")])
+    assert table["roots"][:2] == [0, 1]
+    assert len(table["nodes"]) == 2  # TRUE's slot and the node of c
+    assert restore(bdd, table) == [bdd.true, bdd.false, bdd.var("c")]
