@@ -10,7 +10,7 @@ true: the system wins either way.
 
 :func:`ranked_moves` lists the transition predicates of that order, best
 first; :func:`choose_moves` turns the list into a deterministic relation
-``M(s, x', y')``: for every state and legal input, exactly one output (the least
+``M(s, x', y')``: for every state and input, exactly one output (the least
 rank; ties broken by the least output in value order, so the answer does not
 depend on the BDD variable order).
 """
@@ -55,17 +55,10 @@ def ranked_moves(game: SymbolicGame, rings: Rings, target=None, goal_moves=None)
 
 
 def choose_moves(game: SymbolicGame, levels: list):
-    """M(s, x', y'): for each (s, x') with x' legal (ρe), the least level's moves,
-    one output each.
-
-    Inputs ρe forbids get no move: every strategy is read on legal inputs
-    only (the plans conjoin ρe anyway), and leaving them out from the start
-    makes the levels and the least output cheaper (30x30 gridworld, the six
-    games without reordering: 4.5 s against 2.6 s, the same moves on ρe).
-    """
+    """M(s, x', y'): for each (s, x') the least level's moves, one output each."""
     bdd = game.bdd
     chosen = bdd.false
-    answered = game.env_blocked  # the (s, x') pairs needing no move, or answered earlier
+    answered = bdd.false  # the (s, x') pairs some earlier level answers
     for level in levels:
         moves = game.sys_trans & level & ~answered
         if moves == bdd.false:
