@@ -143,7 +143,7 @@ class GameResult:
         BDDs do not pickle; :meth:`unpack` rebuilds them in the receiving manager.
         A game that listed its mode's edges leaves its strategy behind (the
         table is what the receiver reads; a strategy of 60,000 nodes takes
-        0.23 s to export and 0.09 s to rebuild), so it arrives with
+        0.4 s to export and 0.2 s to rebuild), so it arrives with
         ``moves`` None.
         """
         if self.moves is not None:
