@@ -1,11 +1,15 @@
-"""The Dask transport (``--scheduler``): the same answers as the local pool.
+"""The Dask transport (``--scheduler``): the same answers as a run in this process.
 
 A real ``dask.distributed.LocalCluster`` on loopback, two worker processes of
 one thread each, runs the games. ``check`` and ``synth`` through it must give
-the verdicts and the byte-identical strategy files of the local pool, on the
-bundled specs, the corner cases of DESIGN section 3 and random decomposable
-specs; a worker killed mid-game must be retried, one killed twice on the same
-game must end the run, and so must a scheduler that does not answer.
+the verdicts and the byte-identical strategy files of the same run with
+``jobs=1``, on the bundled specs, the corner cases of DESIGN section 3 and
+random decomposable specs; a worker killed mid-game must be retried, one
+killed twice on the same game must end the run, and so must a scheduler that
+does not answer. (The reference runs in-process, not in the local pool:
+other tests hold the pool to the in-process answers, and a pool forked here,
+in a process with the cluster's scheduler and a used client, once reported a
+worker lost mid-game, about one run in a thousand; see the README's Tests.)
 
 Needs the ``dask`` extra (``pip install 'gr1split[dask]'``): without it every
 test but the missing-extra ones skips.
@@ -84,7 +88,7 @@ def observer(cluster):
 def same_verdict(spec, scheduler: str, init: str) -> None:
     """check through the cluster and locally must agree."""
     there = gr1split.check(spec, method="decompose", init=init, scheduler=scheduler)
-    here = gr1split.check(spec, method="decompose", init=init, jobs=2)
+    here = gr1split.check(spec, method="decompose", init=init, jobs=1)
     assert there.realizable == here.realizable
     assert there.workers == min(2, len(there.decomposition.states))
 
@@ -93,7 +97,7 @@ def same_answers(spec, scheduler: str, init: str = "forall-exists") -> None:
     """check and synthesize, through the cluster and locally, must agree exactly."""
     same_verdict(spec, scheduler, init)
     synthesized = gr1split.synthesize(spec, method="decompose", init=init, scheduler=scheduler)
-    local = gr1split.synthesize(spec, method="decompose", init=init, jobs=2)
+    local = gr1split.synthesize(spec, method="decompose", init=init, jobs=1)
     if local.automaton is None:
         assert synthesized.automaton is None
     else:
