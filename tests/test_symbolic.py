@@ -24,7 +24,13 @@ from hypothesis import strategies as st
 import gr1split
 from gr1split.errors import SpecError
 from gr1split.game.strategy import least_output
-from gr1split.output.aiger_format import AigerError, read_aiger, write_aiger
+from gr1split.output.aiger_format import (
+    AigerError,
+    _binary_ands,
+    _write_binary_ands,
+    read_aiger,
+    write_aiger,
+)
 from gr1split.output.automaton import Automaton
 from gr1split.output.symbolic import write_symbolic
 from gr1split.output.symbolic_verify import (
@@ -579,6 +585,18 @@ def test_binary_reader_reads_a_hand_written_circuit():
     assert read_aiger(wide).ands == [(132, 2, 2)]
 
 
+def test_binary_gates_read_back_with_deltas_of_one_to_five_bytes():
+    """The writer's varints, read back: deltas from 1 byte (< 2**7) to 5 (>= 2**28)."""
+    first_lhs = 2 * 2**29
+    ands = [(first_lhs - 2, 2), (2**7 + 1, 2**7), (first_lhs, first_lhs - 300),
+            (2**14 + 3, 1), (2**21 + 5, 2**14), (2**28 + 1, 2), (2, 2), (first_lhs, 2**21)]
+    stream = io.BytesIO()
+    _write_binary_ands(ands, first_lhs, stream)
+    read, end = _binary_ands(stream.getvalue(), 0, first_lhs - 2, len(ands))
+    assert read == [(first_lhs + 2 * k, a, b) for k, (a, b) in enumerate(ands)]
+    assert end == len(stream.getvalue())
+
+
 @pytest.mark.parametrize(("data", "message"), [
     (b"aig 3 2 0 1 1\n6\n\x02", "end early"),
     (b"aig 3 2 0 1 1\n6\n\x00\x02", "lhs > rhs0 >= rhs1"),
@@ -589,6 +607,27 @@ def test_binary_reader_reads_a_hand_written_circuit():
 def test_binary_reader_rejects_malformed_files(data, message):
     with pytest.raises(AigerError, match=re.escape(message)):
         read_aiger(data)
+
+
+def test_verify_reads_ascii_gates_in_any_order(tmp_path, run_cli):
+    """An ASCII file may list a gate before its operands: the same circuit with
+    its AND lines reversed verifies, and with one gate's operand made itself
+    (a cycle) is refused."""
+    path = tmp_path / "c.aag"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path))
+    lines = path.read_text().splitlines()
+    _, m, i, latches, o, a = lines[0].split()
+    first = 1 + int(i) + int(latches) + int(o)
+    gates = lines[first:first + int(a)]
+    assert len(gates) > 2
+    path.write_text("\n".join([*lines[:first], *reversed(gates), *lines[first + int(a):]]) + "\n")
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert code == 0 and out == "ok\n" and "is correct" in err, (out, err)
+    lhs, rhs0, rhs1 = gates[-1].split()
+    gates[-1] = f"{lhs} {lhs} {rhs1}"  # the last gate reads itself
+    path.write_text("\n".join([*lines[:first], *gates, *lines[first + int(a):]]) + "\n")
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and "Traceback" not in err, err
 
 
 def test_verify_of_a_truncated_circuit_exits_2(tmp_path, run_cli):

@@ -220,15 +220,22 @@ def _binary_ands(data: bytes, position: int, last_defined: int,
     lhs - rhs0 and rhs0 - rhs1, 7 bits a byte, least significant first. One
     regular expression splits the bytes into varints (40x40 gridworld, 2.2
     million gates: 3.5 s against 6.8 s byte by byte); the symbol table after
-    them is split too and ignored. A gate with lhs <= rhs0 or rhs0 < rhs1 is
-    an error: the format requires lhs > rhs0 >= rhs1.
+    them is split too and ignored. Varints of up to three bytes (values below
+    2**21: all but 15 % of that circuit's) are read inline, the others by
+    :func:`_varint_value` (its 4.5 million varints: 1.7–1.8 s against
+    2.3–2.8 s all through the function). A gate with lhs <= rhs0 or
+    rhs0 < rhs1 is an error: the format requires lhs > rhs0 >= rhs1.
     """
     tokens = _VARINT.findall(data, position)
     if len(tokens) < 2 * count:
         raise AigerError("the binary AND gates end early")
     del tokens[2 * count:]
     end = position + sum(map(len, tokens))
-    deltas = [t[0] if len(t) == 1 else _varint_value(t) for t in tokens]
+    deltas = [t[0] if len(t) == 1
+              else (t[0] & 0x7F) | (t[1] << 7) if len(t) == 2
+              else (t[0] & 0x7F) | ((t[1] & 0x7F) << 7) | (t[2] << 14) if len(t) == 3
+              else _varint_value(t)
+              for t in tokens]
     ands = []
     lhs = last_defined
     for k in range(0, 2 * count, 2):

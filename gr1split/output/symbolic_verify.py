@@ -264,18 +264,23 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
         value[lit >> 1] = bdd.var(name + "'")
     for (lit, _, _), name in zip(circuit.latches, latches):
         value[lit >> 1] = bdd.var(name)
-    gates = {lhs >> 1: (a, b) for lhs, a, b in circuit.ands}
     # The gates in the file's order, while each comes after its operands (a
-    # binary file's always do): one AND each, no search. The rest on demand.
+    # binary file's always do): one AND each, no search. The rest on demand,
+    # from a table of the gates made only then (40x40 gridworld: 2.2 million
+    # entries, about a second, that a binary file never needs).
+    get = value.get
     for lhs, a, b in circuit.ands:
-        x, y = value.get(a >> 1), value.get(b >> 1)
+        x, y = get(a >> 1), get(b >> 1)
         if x is None or y is None:
             break
         value[lhs >> 1] = (~x if a & 1 else x) & (~y if b & 1 else y)
+    gates: dict[int, tuple[int, int]] = {}
 
     def literal(lit: int):
         var = lit >> 1
         if var not in value:
+            if not gates:
+                gates.update((lhs >> 1, (a, b)) for lhs, a, b in circuit.ands)
             _resolve(var, gates, value, bdd)
         return ~value[var] if lit & 1 else value[var]
 
