@@ -80,6 +80,7 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
     separated = not game.transition_assumptions and (goal is None or not game.uses_next(goal))
     if separated:
         base = target if goal is None else target | (goal & game.cpre(z))
+    always = [assumption == bdd.true for assumption in game.env_prog]  # φi TRUE
     y = bdd.false
     rings = Rings([y], [[]]) if keep_rings or bound is not None else None
     iterations = 0
@@ -93,12 +94,12 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
             good = step | game.prime(y)
         y = bdd.false
         xs = []
-        for i, assumption in enumerate(game.env_prog):
+        for i, (assumption, holds) in enumerate(zip(game.env_prog, always)):
             upper = _upper_bound(bound, len(rings.y), i) if bound is not None else bdd.true
             x = upper
             while True:
                 xold = x
-                if assumption == bdd.true:
+                if holds:
                     # ¬φi is FALSE: the step does not read X, one step is the fixpoint.
                     x = unless if separated else target | game.cpre_transition(good)
                 elif separated:
@@ -107,7 +108,7 @@ def reach(game: SymbolicGame, target, goal=None, z=None, *, keep_rings: bool = F
                     x = target | game.cpre_transition(good | (~assumption & game.prime(x)))
                 x = x & upper
                 iterations += 1
-                if x == xold or assumption == bdd.true:
+                if x == xold or holds:
                     break
             xs.append(x)
             y = y | x
