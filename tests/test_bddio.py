@@ -62,3 +62,48 @@ def test_constants_need_no_nodes(backend):
     assert table["roots"][:2] == [0, 1]
     assert len(table["nodes"]) == 2  # TRUE's slot and the node of c
     assert restore(bdd, table) == [bdd.true, bdd.false, bdd.var("c")]
+
+
+def evaluate(calls: list, edge: int, bdd, assignment: dict) -> bool:
+    """Follow the fold's node values (2 * index, complement in the low bit) down to a constant."""
+    parity = 0
+    while edge >> 1:
+        parity ^= edge & 1
+        level, low, high = calls[(edge >> 1) - 1]
+        edge = high if assignment[bdd.var_at_level(level)] else low
+    return (parity ^ edge) == 0  # TRUE is 0, FALSE 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(cubes, st.booleans(), st.sampled_from(BACKENDS), st.booleans())
+def test_post_order_numbers_each_node_once_after_its_children(cube_list, negate, backend,
+                                                              high_first):
+    manager = manager_with(backend, NAMES)
+    bdd = manager.bdd
+    u = build(bdd, cube_list, negate)
+    calls: list = []
+
+    def on_node(level, low, high):
+        for child in (low, high):
+            assert child >> 1 <= len(calls)  # a constant, or a node numbered before
+        calls.append((level, low, high))
+        return 2 * len(calls)
+
+    value = manager.post_order(on_node, 0, high_first)
+    root = value(u)
+    assert value(~u) == root ^ 1 and len(calls) == len({c for c in calls})
+    for bits in range(2 ** len(NAMES)):
+        assignment = {name: bool(bits >> k & 1) for k, name in enumerate(NAMES)}
+        assert evaluate(calls, root, bdd, assignment) == (bdd.let(assignment, u) == bdd.true)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_post_order_takes_the_high_child_first_when_asked(backend):
+    manager = manager_with(backend, NAMES)
+    bdd = manager.bdd
+    u = bdd.ite(bdd.var("a"), bdd.var("b"), bdd.var("c"))
+    for high_first, first in ((False, "c"), (True, "b")):
+        levels: list[int] = []
+        manager.post_order(lambda level, low, high: levels.append(level) or 2 * len(levels),
+                           0, high_first)(u)
+        assert [bdd.var_at_level(level) for level in levels] == [first, *{"b", "c"} - {first}, "a"]

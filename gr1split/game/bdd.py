@@ -151,20 +151,41 @@ class Manager:
             self.scratch.add(copy)
         return copies
 
-    def edge_splitter(self):
-        """A function ``u -> (key, negated)``: ``key`` names u's regular node (the same
-        for ``u`` and ``~u``; TRUE and FALSE share one), ``negated`` is 1 on a
-        complemented edge, else 0. It reads the edge's integer id: CUDD's is the
-        pointer, complement in the lowest bit; dd.autoref's is signed."""
-        if self.backend == "cudd":
-            def split(u):
-                k = int(u)
-                return k & ~1, k & 1
-        else:
-            def split(u):
-                k = int(u)
-                return abs(k), int(k < 0)
-        return split
+    def post_order(self, on_node, true_value: int, high_first: bool = False):
+        """A fold over BDD nodes, children first: a function ``value(u)``, memoized.
+
+        Each value is an int whose lowest bit stands for complement:
+        ``value(TRUE) = true_value``, a complemented edge's value is its
+        regular node's value ``^ 1`` (so ``value(FALSE) = true_value ^ 1``),
+        and a regular node's value is ``on_node(level, value(low),
+        value(high))``, asked once per node, after its low child's and then
+        its high child's (the other way round with ``high_first``): a node
+        table's ``2 * index``, an AIGER literal. The memo is by node id, so
+        the caller keeps every BDD it folds alive while it folds more (a freed
+        node's id could be reused).
+        """
+        # An edge's id, complement in the lowest bit: CUDD's is the node's
+        # pointer so marked; dd.autoref's is signed, negative when complemented.
+        edge_id = int if self.backend == "cudd" else _signed_to_marked
+        succ = self.bdd.succ
+        true_id = edge_id(self.bdd.true)
+        done = {true_id | 1: true_value ^ (true_id & 1)}  # by node: the id, low bit set
+        get = done.get
+
+        def value(u) -> int:
+            k = edge_id(u)
+            found = get(k | 1)
+            if found is None:
+                level, low, high = succ(u)  # the regular node's children, either polarity
+                if high_first:
+                    high = value(high)
+                    found = done[k | 1] = on_node(level, value(low), high)
+                else:
+                    low = value(low)
+                    found = done[k | 1] = on_node(level, low, value(high))
+            return found ^ (k & 1)
+
+        return value
 
     def node_count(self) -> int:
         """Live nodes in the manager.
@@ -273,3 +294,9 @@ def make_manager(backend: str | None = None, max_memory: int | None = None,
     manager = Manager(dd.autoref.BDD(), "autoref", fell_back, reorder)
     manager.set_reordering(reorder == "always")
     return manager
+
+
+def _signed_to_marked(u) -> int:
+    """A dd.autoref edge's id as CUDD spells one: 2 * node + 1 when complemented."""
+    k = int(u)
+    return 2 * -k + 1 if k < 0 else 2 * k

@@ -15,24 +15,14 @@ def export(manager, roots: list) -> dict:
     """The node table of ``roots`` (BDDs of ``manager``, a :class:`~gr1split.game.bdd.Manager`):
     {"nodes": [(var, low, high), ...], "roots": [...]}, children before parents."""
     bdd = manager.bdd
-    split = manager.edge_splitter()
     var_at_level = {bdd.level_of_var(var): var for var in bdd.vars}
-    true_key, true_negated = split(bdd.true)
     nodes: list[tuple[str, int, int]] = [("", 0, 0)]  # index 0: TRUE
-    index_of: dict[int, int] = {}  # a regular node (by its key) -> its index
 
-    def edge(u) -> int:
-        key, negated = split(u)
-        if key == true_key:
-            return negated ^ true_negated  # a constant: TRUE or its complement FALSE
-        found = index_of.get(key)
-        if found is None:
-            level, low, high = bdd.succ(u)  # the regular node's children, either polarity
-            low, high = edge(low), edge(high)
-            found = index_of[key] = len(nodes)
-            nodes.append((var_at_level[level], low, high))
-        return 2 * found + negated
+    def add(level: int, low: int, high: int) -> int:
+        nodes.append((var_at_level[level], low, high))
+        return 2 * (len(nodes) - 1)
 
+    edge = manager.post_order(add, 0)  # TRUE is 0, FALSE 1
     return {"nodes": nodes, "roots": [edge(u) for u in roots]}
 
 

@@ -65,29 +65,20 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     literal = {b + "'": graph.input_literal(k) for k, b in enumerate(game.env_bits)}
     literal.update({b: graph.latch_literal(k) for k, b in enumerate(latch_bits)})
     initialised = graph.latch_literal(len(latch_bits))
-    built: dict[int, int] = {}  # BDD node (by its id, regular) -> literal
-    alive = []  # every converted BDD stays referenced: a freed node's id could be reused
-    split = game.manager.edge_splitter()
-    true_key, true_negated = split(bdd.true)
-    ite, succ = graph.ite, bdd.succ
+    alive = []  # every converted BDD stays referenced (Manager.post_order's memo)
+    by_level: list = []  # each level's literal, as of the current conversion
+
+    def mux(level: int, low: int, high: int) -> int:
+        return graph.ite(by_level[level], high, low)
+
+    literal_of = game.manager.post_order(mux, TRUE, high_first=True)
 
     def convert(u) -> int:
         """The literal of BDD ``u`` under ``literal``."""
         alive.append(u)
         # By level: no node is made while converting, so no reordering moves a level.
         # (None for the bits no function reads: the next memory bits.)
-        by_level = [literal.get(bdd.var_at_level(level)) for level in range(len(bdd.vars))]
-
-        def literal_of(u) -> int:
-            key, negated = split(u)
-            if key == true_key:
-                return TRUE ^ negated ^ true_negated
-            lit = built.get(key)
-            if lit is None:
-                level, low, high = succ(u)  # the regular node's children, either polarity
-                lit = built[key] = ite(by_level[level], literal_of(high), literal_of(low))
-            return lit ^ negated
-
+        by_level[:] = [literal.get(bdd.var_at_level(level)) for level in range(len(bdd.vars))]
         return literal_of(u)
 
     # The initial answer and memory, read on the next bits: on the first step

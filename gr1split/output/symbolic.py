@@ -179,34 +179,30 @@ def write_symbolic(strategy: SymbolicStrategy, stream: IO[str]) -> int:
     stream.write("{\n")
     stream.write(f'"gr1split": {json.dumps(header(strategy))}, '
                  f'"level_of_var": {json.dumps(levels)},\n')
-    split = strategy.game.manager.edge_splitter()
-    true_key, true_negated = split(bdd.true)
-    number_of: dict[int, int] = {}  # a regular node (by its key) -> its number in the file
     lines: list[str] = []
+    nodes_written = 0
 
-    def signed(u) -> int:
-        """An edge as the file writes it: 1 (TRUE), -1 (FALSE), or a signed node number
-        (negative when complemented); a node is written after its children."""
-        key, negated = split(u)
-        if key == true_key:
-            return -1 if negated ^ true_negated else 1
-        found = number_of.get(key)
-        if found is None:
-            level, low, high = bdd.succ(u)  # the regular node's children, either polarity
-            low, high = text(low), text(high)
-            found = number_of[key] = len(number_of) + 2  # numbered after its children
-            lines.append(f'"{found}": [{file_level[level]}, {low}, {high}],\n')
-            if len(lines) >= 10_000:
-                stream.write("".join(lines))
-                lines.clear()
-        return -found if negated else found
+    def signed(edge: int) -> int:
+        """A fold value (2n, or 2n + 1 when complemented) as the file's number:
+        n, or -n; TRUE is 1 and FALSE -1."""
+        return -(edge >> 1) if edge & 1 else edge >> 1
 
-    def text(u) -> str:
+    def text(edge: int) -> str:
         """An edge inside a node: "T", "F", or a signed node number."""
-        edge = signed(u)
-        return '"T"' if edge == 1 else '"F"' if edge == -1 else str(edge)
+        return '"T"' if edge == 2 else '"F"' if edge == 3 else str(signed(edge))
 
-    roots = {name: signed(getattr(strategy, name)) for name in ROOTS}
+    def line(level: int, low: int, high: int) -> int:
+        nonlocal nodes_written
+        nodes_written += 1
+        number = nodes_written + 1  # numbered from 2, after its children
+        lines.append(f'"{number}": [{file_level[level]}, {text(low)}, {text(high)}],\n')
+        if len(lines) >= 10_000:
+            stream.write("".join(lines))
+            lines.clear()
+        return 2 * number
+
+    value = strategy.game.manager.post_order(line, 2)  # TRUE is 1, as a signed number
+    roots = {name: signed(value(getattr(strategy, name))) for name in ROOTS}
     stream.write("".join(lines))
     stream.write(f'"roots": {json.dumps(roots)}\n}}\n')
-    return len(number_of)
+    return nodes_written
