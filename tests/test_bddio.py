@@ -1,9 +1,9 @@
 """Moving BDDs between managers as node tables (gr1split.game.bddio).
 
-A table exported from one manager and restored in another that orders the
-same variables differently must give back the same functions: checked by
-their satisfying assignments, which do not depend on either order, and on
-both backends in either direction.
+What one manager exports and another of the same backend, ordering the
+same variables differently, restores must be the same functions: checked by
+their satisfying assignments, which do not depend on either order, on both
+backends (CUDD's DDDMP texts, dd.autoref's node tables).
 """
 
 from __future__ import annotations
@@ -44,10 +44,10 @@ cubes = st.lists(st.dictionaries(st.sampled_from(NAMES), st.booleans()), max_siz
 
 @settings(max_examples=80, deadline=None)
 @given(st.lists(st.tuples(cubes, st.booleans()), min_size=1, max_size=4),
-       st.permutations(NAMES), st.sampled_from(BACKENDS), st.sampled_from(BACKENDS))
-def test_a_table_rebuilds_the_same_functions_in_another_order(roots, order, source, target):
-    there = manager_with(source, NAMES)
-    here = manager_with(target, list(order))
+       st.permutations(NAMES), st.sampled_from(BACKENDS))
+def test_a_table_rebuilds_the_same_functions_in_another_order(roots, order, backend):
+    there = manager_with(backend, NAMES)
+    here = manager_with(backend, list(order))
     sent = [build(there.bdd, c, negate) for c, negate in roots]
     table = pickle.loads(pickle.dumps(export(there, sent)))  # as it travels
     received = restore(here.bdd, table)
@@ -59,9 +59,24 @@ def test_constants_need_no_nodes(backend):
     manager = manager_with(backend, NAMES)
     bdd = manager.bdd
     table = export(manager, [bdd.true, bdd.false, bdd.var("c")])
-    assert table["roots"][:2] == [0, 1]
-    assert len(table["nodes"]) == 2  # TRUE's slot and the node of c
+    if backend == "cudd":
+        assert table["dddmp"][:2] == [True, False] and isinstance(table["dddmp"][2], bytes)
+    else:
+        assert table["roots"][:2] == [0, 1]
+        assert len(table["nodes"]) == 2  # TRUE's slot and the node of c
     assert restore(bdd, table) == [bdd.true, bdd.false, bdd.var("c")]
+
+
+def test_a_cudd_manager_that_sifts_restores_the_same_functions():
+    if "cudd" not in BACKENDS:
+        pytest.skip("dd.cudd is not available")
+    there = manager_with("cudd", NAMES)
+    here = manager_with("cudd", list(reversed(NAMES)))
+    here.set_reordering(True)
+    sent = [there.bdd.add_expr(r"(a /\ ~ e) \/ (b <=> d)"), there.bdd.add_expr(r"~ (c \/ a)")]
+    received = restore(here.bdd, pickle.loads(pickle.dumps(export(there, sent))))
+    assert [models(here.bdd, u) for u in received] == [models(there.bdd, u) for u in sent]
+    assert here.bdd.configure()["reordering"]  # switched back on after the load
 
 
 def evaluate(calls: list, edge: int, bdd, assignment: dict) -> bool:

@@ -1,20 +1,36 @@
 """Moving BDDs between managers (a worker's and the parent's) as plain data.
 
-``dd`` functions do not pickle. :func:`export` turns BDDs into a node table
-keyed by variable *names* (so the two managers may order their variables
-differently), and :func:`restore` rebuilds them in another manager that
-declares the same names. Both work on ``dd.cudd`` and ``dd.autoref``, whose
-nodes use complemented edges: an edge is ``2 * index + negated``, index 0 is
-the constant TRUE.
+``dd`` functions do not pickle. :func:`export` turns BDDs into data keyed by
+variable *names* (so the two managers may order their variables
+differently), and :func:`restore` rebuilds them in another manager of the
+same backend that declares the same names.
+
+- With CUDD each root travels as a DDCUDD DDDMP text (CUDD's own format,
+  written and read in C by ``dd``'s ``dump`` and ``load``, which match
+  variables by name). That is 3x faster to export and 1.7x faster to rebuild
+  than a node table walked in Python (40x40 gridworld, a game's strategy of
+  162,263 nodes: 0.35 s against 1.02 s, 0.32 s against 0.55 s).
+- With dd.autoref, as a node table: an edge is ``2 * index + negated``,
+  index 0 is the constant TRUE (both backends use complemented edges).
 """
 
 from __future__ import annotations
 
+import os
+import tempfile
+
 
 def export(manager, roots: list) -> dict:
-    """The node table of ``roots`` (BDDs of ``manager``, a :class:`~gr1split.game.bdd.Manager`):
-    {"nodes": [(var, low, high), ...], "roots": [...]}, children before parents."""
+    """``roots`` (BDDs of ``manager``, a :class:`~gr1split.game.bdd.Manager`) as plain data.
+
+    CUDD: {"dddmp": [text or constant, ...]}, a root's DDDMP file as bytes,
+    or True / False for a constant (DDDMP stores nodes). dd.autoref: the node
+    table {"nodes": [(var, low, high), ...], "roots": [...]}, children
+    before parents.
+    """
     bdd = manager.bdd
+    if manager.backend == "cudd":
+        return {"dddmp": _dddmp_texts(bdd, roots)}
     var_at_level = {bdd.level_of_var(var): var for var in bdd.vars}
     nodes: list[tuple[str, int, int]] = [("", 0, 0)]  # index 0: TRUE
 
@@ -27,7 +43,9 @@ def export(manager, roots: list) -> dict:
 
 
 def restore(bdd, table: dict) -> list:
-    """Rebuild the roots of an :func:`export` table in manager ``bdd``."""
+    """Rebuild the roots of an :func:`export` table in manager ``bdd`` (the exporter's backend)."""
+    if "dddmp" in table:
+        return _load_dddmp(bdd, table["dddmp"])
     variables: dict[str, object] = {}
     built = [bdd.true]
     for name, low, high in table["nodes"][1:]:
@@ -38,3 +56,36 @@ def restore(bdd, table: dict) -> list:
         built.append(bdd.ite(var, ~high_node if high & 1 else high_node,
                              ~low_node if low & 1 else low_node))
     return [~built[e >> 1] if e & 1 else built[e >> 1] for e in table["roots"]]
+
+
+def _dddmp_texts(bdd, roots: list) -> list:
+    texts: list = []
+    with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+        path = os.path.join(folder, "root.dddmp")
+        for u in roots:
+            if u == bdd.true or u == bdd.false:
+                texts.append(u == bdd.true)
+                continue
+            bdd.dump(path, [u], filetype="dddmp")
+            with open(path, "rb") as stream:
+                texts.append(stream.read())
+    return texts
+
+
+def _load_dddmp(bdd, texts: list) -> list:
+    # No sifting while CUDD's loader holds the nodes it has read.
+    reordering = bdd.configure(reordering=False)["reordering"]
+    roots = []
+    try:
+        with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+            path = os.path.join(folder, "root.dddmp")
+            for text in texts:
+                if isinstance(text, bool):
+                    roots.append(bdd.true if text else bdd.false)
+                    continue
+                with open(path, "wb") as stream:
+                    stream.write(text)
+                roots.extend(bdd.load(path))
+    finally:
+        bdd.configure(reordering=reordering)
+    return roots

@@ -138,13 +138,12 @@ class GameResult:
     edges: EdgeTable | None = None
 
     def pack(self, manager) -> None:
-        """Make the result fit to leave its process: region and strategy as one node table.
+        """Make the result fit to leave its process: region and strategy as plain data.
 
-        BDDs do not pickle; :meth:`unpack` rebuilds them in the receiving manager.
-        A game that listed its mode's edges leaves its strategy behind (the
-        table is what the receiver reads; a strategy of 60,000 nodes takes
-        0.4 s to export and 0.2 s to rebuild), so it arrives with
-        ``moves`` None.
+        BDDs do not pickle; :func:`~gr1split.game.bddio.export` writes them
+        and :meth:`unpack` rebuilds them in the receiving manager. A game
+        that listed its mode's edges leaves its strategy behind (the edges
+        are what the receiver reads), so it arrives with ``moves`` None.
         """
         if self.moves is not None:
             roots = [self.region] if self.edges is not None else [self.region, self.moves]

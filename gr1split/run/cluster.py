@@ -7,7 +7,7 @@ reordering mode, and which game to play (:class:`GameSpec`). Each worker
 process parses and encodes a spec once and keeps the game for the later tasks
 of the same spec (a small table, :data:`CACHED_GAMES` entries, in
 :func:`_play_remote`). The answer is the :class:`GameResult` with its
-strategy and region, for ``synth``, as a node table by variable name
+strategy and region, for ``synth``, as plain data by variable name
 (:mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager; both
 sides encode the same spec, so the names agree whatever order each manager
 has reached.
@@ -368,7 +368,7 @@ def _play_remote(spec_text: str, spec_format: str, backend: str, reorder: str,
     """A Dask task: play game ``which`` of the spec, building the game if need be.
 
     Returns a dict of picklable data: ``result`` (the :class:`GameResult`,
-    with ``moves`` the node table of [moves, region] when a strategy was asked
+    with ``moves`` the exported [region, moves] when a strategy was asked
     for and won, and ``region`` None), ``slot``, ``nodes``, ``worker``,
     ``pid`` and ``built`` (seconds spent building the game; 0 when cached).
     """

@@ -5,8 +5,8 @@ method: the parent encodes the spec once, stores the :class:`SymbolicGame` in
 this module's table of built games, and only then starts the workers, which
 inherit it copy-on-write. A task is a few bytes (which game, the init mode)
 and so is its answer (verdicts, seconds, iterations); for ``synth`` the answer
-also carries the game's strategy and region as a node table
-(:mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager.
+also carries the game's strategy and region as plain data (CUDD's DDDMP
+texts, :mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager.
 
 Scheduling (DESIGN section 3): the n chain games run first, in parallel once
 they prove big enough to pay for the pool (:func:`solve_decomposed`). The
