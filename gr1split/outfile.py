@@ -22,6 +22,11 @@ the code producing the text) removes the temporary file and leaves the old
 file untouched. An operating-system failure becomes an :class:`OutputError`,
 ``cannot write PATH: reason``, which the CLI reports with exit status 3
 (never 1, which means "unrealizable" or "the strategy is wrong").
+
+Scratch files, for a library that reads and writes only files (``dd``'s
+DDDMP texts, :mod:`gr1split.game.bddio`), go into a private temporary folder
+(:func:`scratch_folder`, :func:`write_scratch`) that is removed, with them,
+when the work is done; no output path is involved.
 """
 
 from __future__ import annotations
@@ -94,6 +99,23 @@ def output(path: str | os.PathLike | None, binary: bool = False) -> Iterator[IO]
 def write_output(path: str | os.PathLike | None, data: str | bytes) -> None:
     """Write ``data`` (text or bytes) to ``path`` by the module's rules."""
     with output(path, binary=isinstance(data, bytes)) as stream:
+        stream.write(data)
+
+
+@contextmanager
+def scratch_folder() -> Iterator[str]:
+    """A private temporary folder for scratch files, removed with them on exit.
+
+    A folder that cannot be made or removed is an :class:`OutputError`.
+    """
+    with _reported("a temporary folder"):
+        with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+            yield folder
+
+
+def write_scratch(path: str, data: bytes) -> None:
+    """Write a scratch file inside a :func:`scratch_folder` (no one else reads it: no rename)."""
+    with open(path, "wb") as stream:
         stream.write(data)
 
 

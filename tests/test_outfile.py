@@ -347,3 +347,19 @@ def test_no_module_writes_a_file_by_itself():
                     if isinstance(mode, ast.Constant) and set(str(mode.value)) & set("wax+"):
                         offenders.append(f"{path.name}:{node.lineno}: open(..., {mode.value!r})")
     assert offenders == []
+
+
+def test_a_scratch_folder_goes_with_its_files(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    with outfile.scratch_folder() as folder:
+        outfile.write_scratch(os.path.join(folder, "root.dddmp"), b"text")
+        assert Path(folder, "root.dddmp").read_bytes() == b"text"
+        assert Path(folder).parent == tmp_path
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_scratch_folder_that_cannot_be_made_is_an_output_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "missing"))
+    with pytest.raises(outfile.OutputError, match="temporary folder"):
+        with outfile.scratch_folder():
+            pass

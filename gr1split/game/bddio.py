@@ -9,7 +9,9 @@ same backend that declares the same names.
   written and read in C by ``dd``'s ``dump`` and ``load``, which match
   variables by name). That is 3x faster to export and 1.7x faster to rebuild
   than a node table walked in Python (40x40 gridworld, a game's strategy of
-  162,263 nodes: 0.35 s against 1.02 s, 0.32 s against 0.55 s).
+  162,263 nodes: 0.35 s against 1.02 s, 0.32 s against 0.55 s). ``dd``
+  dumps and loads files only, so the texts pass through a scratch folder
+  (:func:`gr1split.outfile.scratch_folder`).
 - With dd.autoref, as a node table: an edge is ``2 * index + negated``,
   index 0 is the constant TRUE (both backends use complemented edges).
 """
@@ -17,7 +19,8 @@ same backend that declares the same names.
 from __future__ import annotations
 
 import os
-import tempfile
+
+from gr1split.outfile import scratch_folder, write_scratch
 
 
 def export(manager, roots: list) -> dict:
@@ -60,7 +63,7 @@ def restore(bdd, table: dict) -> list:
 
 def _dddmp_texts(bdd, roots: list) -> list:
     texts: list = []
-    with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+    with scratch_folder() as folder:
         path = os.path.join(folder, "root.dddmp")
         for u in roots:
             if u == bdd.true or u == bdd.false:
@@ -77,14 +80,13 @@ def _load_dddmp(bdd, texts: list) -> list:
     reordering = bdd.configure(reordering=False)["reordering"]
     roots = []
     try:
-        with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+        with scratch_folder() as folder:
             path = os.path.join(folder, "root.dddmp")
             for text in texts:
                 if isinstance(text, bool):
                     roots.append(bdd.true if text else bdd.false)
                     continue
-                with open(path, "wb") as stream:
-                    stream.write(text)
+                write_scratch(path, text)
                 roots.extend(bdd.load(path))
     finally:
         bdd.configure(reordering=reordering)
