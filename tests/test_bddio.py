@@ -122,3 +122,24 @@ def test_post_order_takes_the_high_child_first_when_asked(backend):
         manager.post_order(lambda level, low, high: levels.append(level) or 2 * len(levels),
                            0, high_first)(u)
         assert [bdd.var_at_level(level) for level in levels] == [first, *{"b", "c"} - {first}, "a"]
+
+
+def test_a_load_that_cudd_refuses_is_out_of_memory(monkeypatch):
+    """dd's DDDMP loader raises RuntimeError when CUDD returns NULL (no node could be made)."""
+    if "cudd" not in BACKENDS:
+        pytest.skip("dd.cudd is not available")
+    there, here = manager_with("cudd", NAMES), manager_with("cudd", NAMES)
+    table = export(there, [there.bdd.add_expr(r"a /\ b")])
+
+    class Refusing:
+        """The manager, but its DDDMP load fails as dd's does when CUDD returns NULL."""
+
+        def __getattr__(self, name):
+            return getattr(here.bdd, name)
+
+        def load(self, path):
+            raise RuntimeError("failed to load DDDMP file.")
+
+    with pytest.raises(MemoryError):
+        restore(Refusing(), table)
+    assert here.bdd.configure()["reordering"] is False  # as it was before the load

@@ -87,7 +87,10 @@ def _load_dddmp(bdd, texts: list) -> list:
                     roots.append(bdd.true if text else bdd.false)
                     continue
                 write_scratch(path, text)
-                roots.extend(bdd.load(path))
+                try:
+                    roots.extend(bdd.load(path))
+                except RuntimeError as exc:  # CUDD returned NULL: out of memory
+                    raise MemoryError(f"CUDD could not rebuild a BDD: {exc}") from None
     finally:
         bdd.configure(reordering=reordering)
     return roots
