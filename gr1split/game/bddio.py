@@ -5,7 +5,7 @@ variable *names* (so the two managers may order their variables
 differently), and :func:`restore` rebuilds them in another manager of the
 same backend that declares the same names.
 
-- With CUDD each root travels as a DDCUDD DDDMP text (CUDD's own format,
+- With CUDD each root travels as a DDDMP text (CUDD's own format,
   written and read in C by ``dd``'s ``dump`` and ``load``, which match
   variables by name). That is 3x faster to export and 1.7x faster to rebuild
   than a node table walked in Python (40x40 gridworld, a game's strategy of
