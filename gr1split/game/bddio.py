@@ -62,6 +62,7 @@ def restore(bdd, table: dict) -> list:
 
 
 def _dddmp_texts(bdd, roots: list) -> list:
+    """Each root's DDDMP file as bytes (a constant as True or False)."""
     texts: list = []
     with scratch_folder() as folder:
         path = os.path.join(folder, "root.dddmp")
@@ -76,7 +77,9 @@ def _dddmp_texts(bdd, roots: list) -> list:
 
 
 def _load_dddmp(bdd, texts: list) -> list:
-    # No sifting while CUDD's loader holds the nodes it has read.
+    """The roots of :func:`_dddmp_texts`, rebuilt in CUDD manager ``bdd``."""
+    # No sifting while CUDD's loader holds the nodes it has read (as dd's own
+    # helper for DDDMP files does).
     reordering = bdd.configure(reordering=False)["reordering"]
     roots = []
     try:
