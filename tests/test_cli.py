@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 
 import gr1split
 from gr1split.cli import main
+from tests.conftest import SPECS
 
 # y alternates, so it is true infinitely often whatever x does.
 REALIZABLE = """\
@@ -180,3 +183,17 @@ def test_input_error_writes_nothing_to_stdout(run_cli, spec):
     status, out, err = run_cli("check", "--json", spec(REALIZABLE + "env_init: [zz]\n"))
     assert (status, out) == (2, "")
     assert ": error: unknown name 'zz'" in err
+
+
+def test_a_check_loads_no_scratch_file_machinery():
+    """Moving strategies between processes needs tempfile (bddio's DDDMP texts);
+    a check never does, so its start-up must not pay for the import."""
+    probe = ("import sys; from gr1split.cli import main\n"
+             "try:\n"
+             f"    main(['check', '-q', {str(SPECS / 'grid_5x5_n2.yaml')!r}])\n"
+             "except SystemExit:\n"
+             "    pass\n"
+             "print('tempfile' in sys.modules, 'gr1split.outfile' in sys.modules)\n")
+    shown = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           check=True).stdout.split()
+    assert shown[-2:] == ["False", "False"]

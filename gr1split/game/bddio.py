@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import os
 
-from gr1split.outfile import scratch_folder, write_scratch
-
 
 def export(manager, roots: list) -> dict:
     """``roots`` (BDDs of ``manager``, a :class:`~gr1split.game.bdd.Manager`) as plain data.
@@ -63,6 +61,10 @@ def restore(bdd, table: dict) -> list:
 
 def _dddmp_texts(bdd, roots: list) -> list:
     """Each root's DDDMP file as bytes (a constant as True or False)."""
+    # Here, not at start-up: a check never moves a strategy (tempfile alone
+    # would add about 5 ms to every run).
+    from gr1split.outfile import scratch_folder
+
     texts: list = []
     with scratch_folder() as folder:
         path = os.path.join(folder, "root.dddmp")
@@ -78,6 +80,8 @@ def _dddmp_texts(bdd, roots: list) -> list:
 
 def _load_dddmp(bdd, texts: list) -> list:
     """The roots of :func:`_dddmp_texts`, rebuilt in CUDD manager ``bdd``."""
+    from gr1split.outfile import scratch_folder, write_scratch
+
     # No sifting while CUDD's loader holds the nodes it has read (as dd's own
     # helper for DDDMP files does).
     reordering = bdd.configure(reordering=False)["reordering"]
