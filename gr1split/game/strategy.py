@@ -60,13 +60,16 @@ def choose_moves(game: SymbolicGame, levels: list):
     The levels answer disjoint sets of (s, x'), so the least output is taken
     level by level, on BDDs smaller than their union (the same M; 40x40
     gridworld, the ten games: 5.2 s against 7.9 s for the least output and
-    the union).
+    the union). ρs loses the answered pairs before it meets the level: on
+    the per-cell 30x30 gridworld, whose ρs is three times the arithmetic
+    one, the conjunctions took 1.6–1.9 s that way against 6.2–6.8 s with
+    the level first (the same M).
     """
     bdd = game.bdd
     chosen = bdd.false
     answered = bdd.false  # the (s, x') pairs some earlier level answers
     for level in levels:
-        moves = game.sys_trans & level & ~answered
+        moves = (game.sys_trans & ~answered) & level
         if moves == bdd.false:
             continue
         moves = least_output(game, moves, game.sys_next_msb_first)
