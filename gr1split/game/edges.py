@@ -41,28 +41,31 @@ class StateMasks:
     def __init__(self, game: SymbolicGame):
         self.bdd = game.bdd
         variables = list(game.spec.variables.values())
-        # (variable position, weight, flag) per current bit, least significant flag first.
-        self._bits = []
         self.flag: dict[str, int] = {}
+        shifts = {}
+        width = 0
         for position in reversed(range(len(variables))):
+            shifts[position] = width
             for i, name in enumerate(game.bits[variables[position].name]):
-                flag = 1 << len(self._bits)
-                self._bits.append((position, 1 << i, flag))
-                self.flag[name] = flag
+                self.flag[name] = 1 << (width + i)
+            width += len(game.bits[variables[position].name])
+        # Per variable, in tuple order: its bits' place in a mask (a shift and
+        # the field's mask), its lower bound, whether it is a Boolean.
+        self._fields = [
+            (shifts[p], (1 << len(game.bits[v.name])) - 1, v.lo or 0, v.is_bool)
+            for p, v in enumerate(variables)
+        ]
         self.names = list(self.flag)
-        self.width = len(self._bits)
+        self.width = width
         self.flag.update({name + "'": flag << self.width for name, flag in list(self.flag.items())})
         self.current_part = (1 << self.width) - 1
-        self._lows = [v.lo or 0 for v in variables]
-        self._booleans = [i for i, v in enumerate(variables) if v.is_bool]
         self._states: dict[int, tuple] = {}
 
     def mask(self, values: tuple) -> int:
         """The mask of a state given as a value tuple."""
         mask = 0
-        for position, weight, flag in self._bits:
-            if (values[position] - self._lows[position]) & weight:
-                mask |= flag
+        for value, (shift, _, low, _) in zip(values, self._fields):
+            mask |= (int(value) - low) << shift
         return mask
 
     def state(self, mask: int) -> tuple:
@@ -70,13 +73,10 @@ class StateMasks:
         known = self._states.get(mask)
         if known is not None:
             return known
-        values = self._lows.copy()
-        for position, weight, flag in self._bits:
-            if mask & flag:
-                values[position] += weight
-        for position in self._booleans:
-            values[position] = bool(values[position])
-        state = self._states[mask] = tuple(values)
+        state = self._states[mask] = tuple(
+            mask >> shift & 1 == 1 if boolean else low + (mask >> shift & field)
+            for shift, field, low, boolean in self._fields
+        )
         return state
 
     def cube(self, mask: int):
