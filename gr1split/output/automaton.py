@@ -214,6 +214,7 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
     # Per memory value, the node of each state mask seen with it.
     index: list[dict[int, int]] = [{} for _ in tables]
     node_masks: list[int] = []
+    limit = float("inf") if max_nodes is None else max_nodes
 
     def node(mask: int, memory: int) -> int:
         """The node (mask, memory) reached by a move into ``mask`` that keeps ``memory``."""
@@ -221,12 +222,12 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
             memory = (memory + 1) % len(goals)
         known = index[memory].get(mask)
         if known is None:
-            _check_size(len(node_masks) + 1, max_nodes)
+            if len(node_masks) >= limit:
+                _check_size(len(node_masks) + 1, max_nodes)
             known = index[memory][mask] = len(node_masks)
             node_masks.append(mask)
             automaton.states.append(masks.state(mask))
             automaton.memory.append(memory)
-            automaton.next.append([])
         return known
 
     for mask in starts:
@@ -234,10 +235,21 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
     done = 0
     while done < len(node_masks):
         source = node_masks[done]
+        moves = tables[automaton.memory[done]]
         # In value order, so by input first: one successor per legal input.
-        successors = sorted((target, after) for table, after in tables[automaton.memory[done]]
-                            for target in table.get(source, ()))
-        automaton.next[done] = [node(target, after) for target, after in successors]
+        # (A table lists each source's targets in value order already.)
+        if len(moves) == 1:
+            table, after = moves[0]
+            seen, goal = index[after], goals[after] if goals is not None else None
+            successors = []
+            for target in table.get(source, ()):
+                known = seen.get(target) if target != goal else None
+                successors.append(node(target, after) if known is None else known)
+        else:
+            successors = [node(target, after) for target, after in
+                          sorted((target, after) for table, after in moves
+                                 for target in table.get(source, ()))]
+        automaton.next.append(successors)
         done += 1
     return automaton
 

@@ -45,16 +45,17 @@ def write_json(automaton: Automaton, stream: IO[str]) -> None:
     }
     stream.write(json.dumps(head)[:-1] + ', "nodes": [')
     # Each node line is what json.dumps writes for {"id", "state", "memory",
-    # "next"}, put together from pieces: 3x faster than dumping a dict a node.
-    keys = [json.dumps(name) + ": " for name in automaton.names]
+    # "next"}, filled into one template: 3x faster than dumping a dict a node.
+    pairs = ", ".join(json.dumps(name).replace("%", "%%") + ": %s" for name in automaton.names)
+    line = '\n{"id": %d, "state": {' + pairs + '}, "memory": %d, "next": [%s]}'
+    booleans = "bool" in automaton.env_vars.values() or "bool" in automaton.sys_vars.values()
     last = len(automaton.states) - 1
     for i, (state, memory, successors) in enumerate(
         zip(automaton.states, automaton.memory, automaton.next)
     ):
-        values = ", ".join(key + _json_value(v) for key, v in zip(keys, state))
-        targets = ", ".join(map(str, successors))
-        stream.write(f'\n{{"id": {i}, "state": {{{values}}}, "memory": {memory}, '
-                     f'"next": [{targets}]}}' + ("," if i < last else ""))
+        values = tuple(map(_json_value, state)) if booleans else state
+        stream.write(line % (i, *values, memory, ", ".join(map(str, successors)))
+                     + ("," if i < last else ""))
     stream.write("\n]}\n")
 
 
