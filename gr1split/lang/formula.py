@@ -13,8 +13,10 @@ plain strings. :mod:`gr1split.lang.spec` resolves names and checks types.
 from __future__ import annotations
 
 import bisect
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from gr1split.errors import Location, SpecError, SpecWarning
 
@@ -49,6 +51,16 @@ _OPERATORS = [
     ("'", "'"),
 ]
 
+_CANONICAL = dict(_OPERATORS)
+# The next token at a position, after any whitespace: a word (a letter or
+# "_", then letters, digits, "_" and "."), ASCII digits, or an operator,
+# longest first.
+_TOKEN = re.compile(
+    r"\s*(?:(?P<word>[^\W\d][\w.]*)|(?P<number>[0-9]+)|(?P<op>"
+    + "|".join(re.escape(spelling) for spelling, _ in _OPERATORS)
+    + "))"
+)
+
 BOOLEAN_OPERATORS = ("&", "|", "^", "->", "<->")
 COMPARISONS = ("=", "!=", "<", "<=", ">", ">=")
 ARITHMETIC = ("+", "-")
@@ -72,8 +84,7 @@ MAX_DIGITS = 1000
 Locator = Callable[[int], Location]
 
 
-@dataclass(frozen=True)
-class Token:
+class Token(NamedTuple):  # a tuple: a formula has dozens, a per-cell spec 100,000s
     kind: str  # "name", "number", "keyword" (TRUE/FALSE), "op", "end"
     text: str  # the canonical operator for "op", else the source spelling
     offset: int  # index in the formula text
@@ -197,42 +208,43 @@ def check_depth(tree: Node, where: Location, text: str) -> None:
 
 
 def tokenize(text: str, locate: Locator) -> list[Token]:
-    """Split a formula into tokens; an unknown character is an input error."""
+    """Split a formula into tokens; an unknown character is an input error.
+
+    One regular expression reads the next token and the whitespace before it
+    (a word, a run of digits or an operator of :data:`_OPERATORS`, longest
+    first): on a per-cell 30x30 spec, whose 2,444 formulas are most of its
+    text, 1.4 s of tokens took 0.5 s that way, against a loop a character.
+    """
     tokens = []
     i = 0
-    while i < len(text):
-        ch = text[i]
-        if ch.isspace():
-            i += 1
-            continue
-        if ch.isalpha() or ch == "_":
-            j = i + 1
-            while j < len(text) and (text[j].isalnum() or text[j] in "_."):
-                j += 1
-            word = text[i:j]
-            kind = "keyword" if word in ("TRUE", "FALSE") else "name"
-            tokens.append(Token(kind, word, i, word))
-            i = j
-            continue
-        if "0" <= ch <= "9":
-            j = i + 1
-            while j < len(text) and "0" <= text[j] <= "9":
-                j += 1
-            if j < len(text) and (text[j].isalpha() or text[j] == "_"):
+    end = len(text)
+    match = _TOKEN.match
+    while i < end:
+        found = match(text, i)
+        if found is None:
+            rest = text[i:]
+            if rest.isspace():
+                break
+            i += len(rest) - len(rest.lstrip())
+            raise SpecError(f"unexpected character {text[i]!r} in formula", locate(i), text)
+        kind = found.lastgroup
+        i, j = found.span(kind)
+        if kind == "word":
+            word = found.group(kind)
+            if not (word[0].isalpha() or word[0] == "_"):  # the word's class also takes '²'
+                raise SpecError(f"unexpected character {word[0]!r} in formula", locate(i), text)
+            tokens.append(Token("keyword" if word in ("TRUE", "FALSE") else "name", word, i, word))
+        elif kind == "number":
+            if j < end and (text[j].isalpha() or text[j] == "_"):
                 raise SpecError(
                     f"a name may not start with a digit: {text[i:j + 1]!r}", locate(i), text
                 )
-            tokens.append(Token("number", text[i:j], i, text[i:j]))
-            i = j
-            continue
-        for spelling, op in _OPERATORS:
-            if text.startswith(spelling, i):
-                tokens.append(Token("op", op, i, spelling))
-                i += len(spelling)
-                break
+            tokens.append(Token("number", found.group(kind), i, found.group(kind)))
         else:
-            raise SpecError(f"unexpected character {ch!r} in formula", locate(i), text)
-    tokens.append(Token("end", "", len(text), ""))
+            spelling = found.group(kind)
+            tokens.append(Token("op", _CANONICAL[spelling], i, spelling))
+        i = j
+    tokens.append(Token("end", "", end, ""))
     return tokens
 
 

@@ -39,6 +39,10 @@ _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 # composer (which recurses on them) runs out of stack; a spec needs three.
 MAX_NESTING = 20
 _NULLS = ("", "~", "null", "Null", "NULL")
+# Characters on which libyaml and PyYAML may disagree: a tab (PyYAML refuses
+# "a: 1<TAB>", libyaml reads 1), Unicode line breaks, a byte-order mark,
+# control characters. A text with any of them is read by PyYAML alone.
+_NOT_PLAIN = re.compile("[\t\x85\u2028\u2029\ufeff\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")
 
 # What YAML makes of the start of a plain value that begins a formula.
 _INDICATORS = {
@@ -60,23 +64,9 @@ def read_yaml(text: str, source: str) -> Spec:
     """Parse YAML spec text; ``source`` names the file in messages."""
     reader = _Reader(text, source)
     try:
-        loader = _Loader(text)
-        try:
-            root = loader.get_single_node()
-        finally:
-            loader.dispose()
-    except _Trap as trap:
-        raise reader.trap_error(trap.event) from None
-    except _TooDeep as deep:
-        mark = deep.event.start_mark
-        raise SpecError(
-            f"YAML nested too deeply: more than {MAX_NESTING} levels of lists and mappings "
-            "(a spec needs at most three)",
-            reader.at(mark),
-            reader.mark_line(mark),
-        ) from None
-    except yaml.YAMLError as exc:
-        raise reader.yaml_error(exc) from None
+        root = _compose_with_libyaml(text)
+    except _Unusual:
+        root = _compose(text, reader)
     if root is None:
         raise SpecError(
             "empty spec: expected a mapping with the keys 'env_vars' and 'sys_vars'",
@@ -109,6 +99,91 @@ def read_yaml(text: str, source: str) -> Spec:
     if "expect" in mapping:
         spec.expect = reader.expect(mapping["expect"][1])
     return spec
+
+
+def _compose(text: str, reader: _Reader):
+    """The document's node tree as PyYAML's own composer builds it, errors reported."""
+    try:
+        loader = _Loader(text)
+        try:
+            return loader.get_single_node()
+        finally:
+            loader.dispose()
+    except _Trap as trap:
+        raise reader.trap_error(trap.event) from None
+    except _TooDeep as deep:
+        mark = deep.event.start_mark
+        raise SpecError(
+            f"YAML nested too deeply: more than {MAX_NESTING} levels of lists and mappings "
+            "(a spec needs at most three)",
+            reader.at(mark),
+            reader.mark_line(mark),
+        ) from None
+    except yaml.YAMLError as exc:
+        raise reader.yaml_error(exc) from None
+
+
+class _Unusual(Exception):
+    """The text needs :func:`_compose`: libyaml is missing, or the text is not plain."""
+
+
+def _compose_with_libyaml(text: str):
+    """The node tree of :func:`_compose`, from libyaml's events (PyYAML's C parser).
+
+    On a per-cell 30x30 spec (258 KB) PyYAML's Python scanner took 1.25 s,
+    libyaml 0.02 s. The marks are the same (character indexes); a plain
+    scalar's style is None, as PyYAML's composer has it. Anything a spec
+    never has (a tag, an anchor, an alias, a second document, deep nesting)
+    or a YAML error raises :class:`_Unusual`, and :func:`_compose` reads the
+    text again to say what is wrong; so does a character on which the two
+    parsers may disagree (:data:`_NOT_PLAIN`).
+    """
+    if not yaml.__with_libyaml__ or _NOT_PLAIN.search(text):
+        raise _Unusual
+    root = None
+    open_nodes: list[list] = []  # per open collection: [node, key waiting for its value]
+    documents = 0
+    try:
+        for event in yaml.parse(text, Loader=yaml.CSafeLoader):
+            kind = type(event)
+            if kind is yaml.ScalarEvent:
+                node = yaml.ScalarNode(None, event.value, event.start_mark, event.end_mark,
+                                       event.style or None)
+            elif kind is yaml.MappingStartEvent:
+                node = yaml.MappingNode(None, [], event.start_mark, None)
+            elif kind is yaml.SequenceStartEvent:
+                node = yaml.SequenceNode(None, [], event.start_mark, None)
+            elif kind is yaml.MappingEndEvent or kind is yaml.SequenceEndEvent:
+                open_nodes.pop()[0].end_mark = event.end_mark
+                continue
+            elif kind is yaml.AliasEvent:
+                raise _Unusual
+            else:  # the stream's and documents' starts and ends
+                if kind is yaml.DocumentStartEvent:
+                    documents += 1
+                    if documents > 1:
+                        raise _Unusual
+                continue
+            if event.anchor is not None or event.tag is not None:
+                raise _Unusual
+            if not open_nodes:
+                root = node
+            else:
+                parent = open_nodes[-1]
+                if type(parent[0]) is yaml.SequenceNode:
+                    parent[0].value.append(node)
+                elif parent[1] is None:
+                    parent[1] = node
+                else:
+                    parent[0].value.append((parent[1], node))
+                    parent[1] = None
+            if kind is not yaml.ScalarEvent:
+                if len(open_nodes) >= MAX_NESTING - 1:
+                    raise _Unusual
+                open_nodes.append([node, None])
+    except yaml.YAMLError:
+        raise _Unusual from None
+    return root
 
 
 class _Trap(Exception):
@@ -354,17 +429,31 @@ class _Reader:
             j = raw.find("\n") + 1  # past the header line
         else:
             j = 1 if node.style in ('"', "'") else 0
-        offsets = []
-        for ch in node.value:
-            k = j
-            while k < len(raw) and not _same(ch, raw[k]) and raw[k] in _SKIPPED:
-                k += 1
-            if k < len(raw) and _same(ch, raw[k]):
-                j = k
-            offsets.append(j)
-            j += 1
-        offsets.append(j)
+        value = node.value
+        if raw.startswith(value, j) and "\n" not in value and "\r" not in value:
+            # Written verbatim on one line (most formulas): _offsets_by_walk
+            # would find each character where it is.
+            first = self.location(start + j)
+            return lambda offset: Location(first.source, first.line,
+                                           first.column + min(offset, len(value)))
+        offsets = _offsets_by_walk(value, raw, j)
         return lambda offset: self.location(start + offsets[min(offset, len(offsets) - 1)])
+
+
+def _offsets_by_walk(value: str, raw: str, j: int) -> list[int]:
+    """For each character of a scalar's ``value`` (and its end), its index in
+    ``raw``, the scalar's source, whose value starts at or after index ``j``."""
+    offsets = []
+    for ch in value:
+        k = j
+        while k < len(raw) and not _same(ch, raw[k]) and raw[k] in _SKIPPED:
+            k += 1
+        if k < len(raw) and _same(ch, raw[k]):
+            j = k
+        offsets.append(j)
+        j += 1
+    offsets.append(j)
+    return offsets
 
 
 def _same(value_char: str, source_char: str) -> bool:
