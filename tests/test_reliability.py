@@ -119,6 +119,30 @@ def test_killed_worker_stops_the_run(big_grid, tmp_path):
     assert_no_orphans(workers)
 
 
+def _dead_pid() -> int:
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def test_a_game_seen_running_in_a_dead_worker_counts_after_the_grace():
+    """The pool's own teardown kills its workers once every answer is in; a
+    death mid-run stops the run only if the run is still waiting a grace later."""
+    import multiprocessing
+
+    from gr1split.run.supervise import LOST_GRACE_SECONDS, Board, WorkerLost, watching
+
+    board = Board(multiprocessing.get_context("fork"), ["chain 1"])
+    board._cells[0], board._cells[1] = _dead_pid(), 1  # pid, RUNNING
+    with watching(board, interval=0.01):  # ends within the grace: no report
+        time.sleep(0.3)
+    started = time.monotonic()
+    with pytest.raises(WorkerLost, match="game chain 1 .* died"):
+        with watching(board, interval=0.01):
+            time.sleep(LOST_GRACE_SECONDS + 5)
+    assert LOST_GRACE_SECONDS <= time.monotonic() - started < LOST_GRACE_SECONDS + 4
+
+
 def test_timeout_exits_3_without_orphans(big_grid, tmp_path):
     out = tmp_path / "strategy.json"
     code, stdout, stderr, workers = run_and_strike(

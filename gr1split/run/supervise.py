@@ -3,9 +3,10 @@
 The :class:`Board` lives in shared memory created before the pool forks, so
 every worker writes its game's pid, ring and BDD size where the parent can
 read them. While the pool runs, :func:`watching` polls the board from a
-thread: it forwards progress, and when a worker that was playing a game is
-gone (killed, out of memory) it interrupts the main thread, which is waiting
-inside joblib, with :class:`WorkerLost`; joblib then terminates the pool.
+thread: it forwards progress, and when a worker that was playing a game has
+been gone (killed, out of memory) for :data:`LOST_GRACE_SECONDS`, it
+interrupts the main thread, which is waiting inside joblib, with
+:class:`WorkerLost`; joblib then terminates the pool.
 :func:`time_limit` interrupts the main thread the same way when a run's time
 is up. Interrupting only the main thread is what Python's signals allow, so
 both need the run to be on the main thread (the CLI's is); elsewhere they are
@@ -26,6 +27,9 @@ from gr1split.errors import RunError
 
 PENDING, RUNNING, DONE = 0, 1, 2
 _FIELDS = 4  # pid, phase, ring, nodes
+# How long a game must be seen running in a dead worker before the run stops
+# (see watching).
+LOST_GRACE_SECONDS = 1.0
 
 
 class WorkerLost(RunError):
@@ -97,15 +101,28 @@ def watching(board: Board, progress=None, interval: float = 0.05):
             raise WorkerLost(lost[0] if lost else "a worker process was lost")
 
     def poll():
+        dead_since = None  # when a game was first seen running in a dead worker
         while not stop.wait(interval):
+            dead = None
             for name, pid, phase, ring, nodes in board.rows():
                 if progress is not None and phase != PENDING:
                     progress.game(name, "done" if phase == DONE else "running", ring, nodes)
                 if phase == RUNNING and pid and not _alive(pid):
-                    lost.append(f"the worker playing game {name} (pid {pid}) died "
-                                "(killed, or out of memory)")
-                    signal.pthread_kill(main, signal.SIGUSR1)
-                    return
+                    dead = f"the worker playing game {name} (pid {pid}) died " \
+                           "(killed, or out of memory)"
+            if dead is None:
+                dead_since = None
+                continue
+            # A game whose worker died never answers, and the pool would wait
+            # for it forever; but once every answer is in, the pool terminates
+            # its workers, and a game has been seen there as running in one of
+            # them (twice in thousands of runs, under load; unexplained). So a
+            # death counts only if the block is still running a grace later.
+            dead_since = dead_since or time.monotonic()
+            if time.monotonic() - dead_since >= LOST_GRACE_SECONDS:
+                lost.append(dead)
+                signal.pthread_kill(main, signal.SIGUSR1)
+                return
 
     previous = signal.signal(signal.SIGUSR1, interrupt)
     watcher = threading.Thread(target=poll, name="gr1split-watch", daemon=True)
