@@ -214,7 +214,6 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
     # Per memory value, the node of each state mask seen with it.
     index: list[dict[int, int]] = [{} for _ in tables]
     node_masks: list[int] = []
-    limit = float("inf") if max_nodes is None else max_nodes
 
     def node(mask: int, memory: int) -> int:
         """The node (mask, memory) reached by a move into ``mask`` that keeps ``memory``."""
@@ -222,8 +221,7 @@ def enumerate_automaton(game: SymbolicGame, plan: StrategyPlan, init: str,
             memory = (memory + 1) % len(goals)
         known = index[memory].get(mask)
         if known is None:
-            if len(node_masks) >= limit:
-                _check_size(len(node_masks) + 1, max_nodes)
+            _check_size(len(node_masks) + 1, max_nodes)
             known = index[memory][mask] = len(node_masks)
             node_masks.append(mask)
             automaton.states.append(masks.state(mask))
