@@ -107,9 +107,9 @@ def watching(board: Board, progress=None, interval: float = 0.05):
             for name, pid, phase, ring, nodes in board.rows():
                 if progress is not None and phase != PENDING:
                     progress.game(name, "done" if phase == DONE else "running", ring, nodes)
-                if phase == RUNNING and pid and not _alive(pid):
-                    dead = f"the worker playing game {name} (pid {pid}) died " \
-                           "(killed, or out of memory)"
+                if dead is None and phase == RUNNING and pid and not _alive(pid):
+                    dead = (f"the worker playing game {name} (pid {pid}) died "
+                            "(killed, or out of memory)")
             if dead is None:
                 dead_since = None
                 continue
