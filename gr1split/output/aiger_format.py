@@ -71,6 +71,38 @@ class AndInverterGraph:
         conj = self.conj
         return conj(conj(c, t) ^ 1, conj(c ^ 1, e) ^ 1) ^ 1
 
+    def mux(self, c: int, t: int, e: int) -> int:
+        """:meth:`ite` with the usual case inline: the same gates, made in the same order.
+
+        The usual case, a BDD node's (c its bit's literal, t and e its
+        children's): t and e are no constants and differ, and neither is c or
+        ¬c, so none of the three conjunctions folds, and the two inner gates
+        (on different operands) differ. The three gates are then looked up
+        and made here, without the six calls :meth:`ite` makes (the 40x40
+        gridworld's controller: 2.2 million gates).
+        """
+        if t <= TRUE or e <= TRUE or t == e or c ^ t <= 1 or c ^ e <= 1:
+            return self.ite(c, t, e)
+        gates, ands = self._gates, self.ands
+        offset = len(self.inputs) + len(self.latches)
+        key = (c, t) if c > t else (t, c)
+        both = gates.get(key)  # c ∧ t
+        if both is None:
+            ands.append(key)
+            both = gates[key] = 2 * (offset + len(ands))
+        c ^= 1
+        key = (c, e) if c > e else (e, c)
+        neither = gates.get(key)  # ¬c ∧ e
+        if neither is None:
+            ands.append(key)
+            neither = gates[key] = 2 * (offset + len(ands))
+        key = (both ^ 1, neither ^ 1) if both > neither else (neither ^ 1, both ^ 1)
+        gate = gates.get(key)
+        if gate is None:
+            ands.append(key)
+            gate = gates[key] = 2 * (offset + len(ands))
+        return gate ^ 1
+
 
 def write_aiger(graph: AndInverterGraph, stream: IO[bytes], binary: bool) -> None:
     """Write ``graph`` as ``aig`` (binary) or ``aag`` (ASCII) to a byte stream."""

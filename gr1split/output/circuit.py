@@ -67,9 +67,10 @@ def build_circuit(strategy: SymbolicStrategy) -> AndInverterGraph:
     initialised = graph.latch_literal(len(latch_bits))
     alive = []  # every converted BDD stays referenced (Manager.post_order's memo)
     by_level: list = []  # each level's literal, as of the current conversion
+    graph_mux = graph.mux
 
     def mux(level: int, low: int, high: int) -> int:
-        return graph.ite(by_level[level], high, low)
+        return graph_mux(by_level[level], high, low)
 
     literal_of = game.manager.post_order(mux, TRUE, high_first=True)
 
