@@ -11,23 +11,32 @@ from gr1split.run.pool import longest_first
 from tests.conftest import SPECS
 
 
-def test_longest_first_orders_by_goal_distance():
-    spec = gr1split.load_spec(SPECS / "grid_8x8_n4.yaml")
+def test_longest_first_puts_the_races_the_system_trails_first():
+    """Games whose system part is farther from the target than the environment's go
+    first (they take another ring), each group by the states' distance, largest first."""
+    spec = gr1split.load_spec(SPECS / "grid_14x14_n6.yaml")
     game = encode_spec(spec)
     states = detect(game).states
     # the goal states' values, read from the spec's own text: rx = a & ry = b & ax = c & ay = d
     values = []
     for formula in spec.sys_prog:
         pairs = dict(part.strip().split(" = ") for part in formula.text.split("&"))
-        values.append([int(pairs[name]) for name in spec.variables])
+        values.append({name: int(pairs[name]) for name in spec.variables})
+
+    def distance(t: int, names) -> int:
+        return sum(abs(values[t - 1][name] - values[t][name]) for name in names)
+
     for t in range(len(states)):
-        expected = sum(abs(a - b) for a, b in zip(values[t - 1], values[t]))
-        assert state_distance(game, states[t - 1], states[t]) == expected
+        for names in (spec.variables, spec.sys_vars, spec.env_vars):
+            assert state_distance(game, states[t - 1], states[t], names) == distance(t, names)
+        assert state_distance(game, states[t - 1], states[t]) == distance(t, spec.variables)
     chain = [GameSpec(t, "forall-exists") for t in range(len(states))]
     ordered = longest_first(game, states, chain)
     assert sorted(ordered, key=lambda g: g.target) == chain
-    distances = [state_distance(game, states[g.target - 1], states[g.target]) for g in ordered]
-    assert distances == sorted(distances, reverse=True)
+    keys = [(distance(g.target, spec.sys_vars) > distance(g.target, spec.env_vars),
+             distance(g.target, spec.variables)) for g in ordered]
+    assert keys == sorted(keys, reverse=True)
+    assert len({trails for trails, _ in keys}) == 2  # the spec has games of both kinds
 
 
 def test_the_blocking_game_beside_the_chain_cancels_nothing(monkeypatch):

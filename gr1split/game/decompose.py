@@ -108,17 +108,19 @@ class GameSpec:
         return "blocking" if self.target is None else f"chain {self.target + 1}"
 
 
-def state_distance(game: SymbolicGame, a, b) -> int:
+def state_distance(game: SymbolicGame, a, b, variables=None) -> int:
     """The L1 distance between two single states: sum over variables of |a - b|.
 
-    The scheduler's estimate of a chain game's cost (its rings grow from
-    the target until they meet the start): a Boolean counts 0 or 1.
+    Over ``variables`` (names), all the spec's by default; a Boolean counts
+    0 or 1. The scheduler's estimate of a chain game's cost
+    (:func:`gr1split.run.pool.longest_first`).
     """
+    names = list(game.spec.variables) if variables is None else list(variables)
     values = []
     for state in (a, b):
         bits = game.bdd.pick(state, care_vars=game.state_bits)
         values.append([sum(bits[name] << i for i, name in enumerate(game.bits[variable]))
-                       for variable in game.spec.variables])
+                       for variable in names])
     return sum(abs(x - y) for x, y in zip(*values))
 
 

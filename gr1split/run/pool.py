@@ -13,8 +13,9 @@ they prove big enough to pay for the pool (:func:`solve_decomposed`). The
 blocking game is needed only when some chain game fails; the first failure
 sets a cancel flag that the other chain games read after every ring (``W = B``
 whatever they would find), and the blocking game then runs alone. The games
-handed to the pool go longest first by an estimate (:func:`longest_first`),
-so that the last one to start is a short one.
+handed to the pool go longest first by an estimate (:func:`longest_first`:
+the system's distance to its target against the environment's), so that
+the last one to start is a short one.
 """
 
 from __future__ import annotations
@@ -169,13 +170,35 @@ def solve_decomposed(game: SymbolicGame, states: list, init: str, jobs: int,
 def longest_first(game: SymbolicGame, states: list, chain: list[GameSpec]) -> list[GameSpec]:
     """The chain games by estimated cost, largest first (so two workers finish together).
 
-    The estimate is the distance from a game's start s_(t⊖1) to its target s_t
-    (:func:`gr1split.game.decompose.state_distance`); ties keep spec order.
-    """
-    def distance(which: GameSpec) -> int:
-        return state_distance(game, states[which.target - 1], states[which.target])
+    A chain game's rings grow from its target s_t until its start s_(t⊖1)
+    is in cpre of one, and its cost is set by how many rings that takes.
+    The estimate is a race between the two sides' parts of the two states
+    (:func:`gr1split.game.decompose.state_distance` over each side's
+    variables): the system's variables get from their start values to the
+    target's by the system's own moves, the environment's only when the
+    environment moves them there (as its assumptions make it, some time).
+    A game whose system part is farther than its environment part cannot
+    count on being at the target first; it takes another ring. Those games
+    go first, then the others; within each group, the larger distance
+    between the two states first; ties keep spec order.
 
-    return sorted(chain, key=distance, reverse=True)
+    Measured (``check --jobs 1``, 2026-12-21) on five gridworlds of 24x24 to
+    40x40 (density 0.1, 38 chain games): each game with the system's part
+    farther took 1.4–1.9x the iterations of each other game of its spec
+    (40x40: 846–1,042 against 574–589, a second ring), but for one of the
+    others (30x30, seed 2: 471 iterations, as many as the first group's).
+    The distance alone did not predict the cost: at 40x40 the game with
+    the shortest one (14) was among the longest.
+    """
+    env_names, sys_names = list(game.spec.env_vars), list(game.spec.sys_vars)
+
+    def estimate(which: GameSpec) -> tuple[bool, int]:
+        start, target = states[which.target - 1], states[which.target]
+        system = state_distance(game, start, target, sys_names)
+        environment = state_distance(game, start, target, env_names)
+        return system > environment, system + environment
+
+    return sorted(chain, key=estimate, reverse=True)
 
 
 def _after(seconds: float):
