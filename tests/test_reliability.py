@@ -230,3 +230,30 @@ print("freed" if ref() is None else "kept")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=60)
     assert done.stdout.strip() == "freed", (done.stdout, done.stderr)
+
+
+def test_a_pool_loads_joblib_without_numpy_and_numpy_still_imports():
+    """joblib loads without numpy (gr1split passes it no arrays, and numpy was
+    half its import); numpy, when installed, imports as usual afterwards.
+    A fresh interpreter, with a 2-job pool that plays the decomposed games."""
+    code = """
+import sys
+import gr1split
+from gr1split.run import pool
+
+pool.LARGE_TRANSITIONS_NODES = 0  # the games go to the pool at once
+spec = gr1split.load_spec("specs/grid_8x8_n4.yaml")
+result = gr1split.check(spec, jobs=2, method="decompose")
+print(result.realizable, result.workers, "joblib" in sys.modules, "numpy" in sys.modules)
+try:
+    import numpy
+except ImportError:
+    print("no numpy")
+else:
+    print("numpy", numpy.zeros(2).sum())
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    lines = done.stdout.split("\n")
+    assert lines[0] == "True 2 True False", (done.stdout, done.stderr)
+    assert lines[1] in ("no numpy", "numpy 0.0"), (done.stdout, done.stderr)

@@ -33,6 +33,7 @@ from gr1split.run.supervise import (
     GameFailed,
     describe_failure,
     exit_when_orphaned,
+    import_joblib,
     interrupts_for_the_parent,
     watching,
 )
@@ -229,6 +230,7 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     """Play ``chain`` in a forked joblib pool, watched for lost workers."""
     import multiprocessing  # here, not at start-up: most checks never start a pool
 
+    import_joblib()
     from joblib import Parallel, delayed, parallel_config
 
     context = multiprocessing.get_context("fork")

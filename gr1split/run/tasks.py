@@ -41,6 +41,7 @@ from gr1split.run.supervise import (
     GameFailed,
     describe_failure,
     exit_when_orphaned,
+    import_joblib,
     interrupts_for_the_parent,
     watching,
 )
@@ -87,6 +88,7 @@ class TaskPool:
                 raise ClusterError(f"the Dask scheduler at {self.scheduler} has no worker "
                                    f"(waited {WORKER_WAIT_SECONDS:g} s): {exc}") from None
         elif self.jobs > 1:
+            import_joblib()
             from joblib import Parallel, parallel_config
 
             context = multiprocessing.get_context("fork")
