@@ -13,40 +13,14 @@ The fallback is never silent: :func:`make_manager` reports it through the
 
 from __future__ import annotations
 
-import sys
 import time
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
+from gr1split.lean_import import import_dd
+
 BACKENDS = ("cudd", "autoref")
-
-
-def import_dd() -> None:
-    """Import dd without networkx, which dd only needs for its graph exports.
-
-    ``dd._utils`` imports networkx when it can (about 80 ms of a 0.1 s
-    import here) and falls back when the import fails; gr1split never uses
-    those exports. So unless some module has imported networkx or dd
-    already, networkx is hidden while dd loads, and visible again after.
-
-    dd keeps the ImportError it caught, to raise if an export is asked for.
-    Its traceback is dropped here: through the frames' callers it held every
-    local of the call that first imported dd for the life of the process
-    (reading a 40x40 controller circuit: 3 million gate BDDs, and the checks
-    after it took 41 s instead of 33 s).
-    """
-    if "dd" in sys.modules or "networkx" in sys.modules:
-        return
-    sys.modules["networkx"] = None  # makes `import networkx` raise ImportError
-    try:
-        import dd  # noqa: F401
-        import dd._utils
-    finally:
-        del sys.modules["networkx"]
-    error = getattr(dd._utils, "_nx_error", None)
-    if isinstance(error, BaseException):
-        error.__traceback__ = None
 
 
 def cudd_available() -> bool:

@@ -27,13 +27,13 @@ from dataclasses import dataclass, field
 
 from gr1split.game.decompose import GameResult, GameSpec, play, state_distance
 from gr1split.game.encode import SymbolicGame
+from gr1split.lean_import import import_joblib
 from gr1split.run.progress import NoProgress
 from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
     exit_when_orphaned,
-    import_joblib,
     interrupts_for_the_parent,
     watching,
 )

@@ -32,26 +32,6 @@ _FIELDS = 4  # pid, phase, ring, nodes
 LOST_GRACE_SECONDS = 1.0
 
 
-def import_joblib() -> None:
-    """Import joblib without numpy, which joblib needs only for numpy arguments.
-
-    joblib imports numpy when it can, to pass arrays to workers through
-    memory maps; gr1split's tasks and answers hold no arrays. With numpy
-    installed (TuLiP's test extra brings it), that was about half of
-    joblib's import: 0.22–0.26 s against 0.09–0.14 s without it, paid by
-    every run that starts a pool. So unless numpy or joblib is imported
-    already, numpy is hidden while joblib loads (joblib then leaves its
-    memory-map reducers out), and visible again after.
-    """
-    if "joblib" in sys.modules or "numpy" in sys.modules:
-        return
-    sys.modules["numpy"] = None  # makes `import numpy` raise ImportError
-    try:
-        import joblib  # noqa: F401
-    finally:
-        del sys.modules["numpy"]
-
-
 class WorkerLost(RunError):
     """A worker process died while it was playing a game."""
 

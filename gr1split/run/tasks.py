@@ -36,12 +36,12 @@ from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 
 from gr1split.errors import RunError
+from gr1split.lean_import import import_joblib
 from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
     exit_when_orphaned,
-    import_joblib,
     interrupts_for_the_parent,
     watching,
 )
