@@ -2,7 +2,8 @@
 
 Layers, low to high (the subpackages' docstrings say what each owns):
 
-0. ``gr1split.errors``, ``gr1split.outfile``, ``gr1split.version``: the base every layer may use;
+0. ``gr1split.errors``, ``gr1split.outfile``, ``gr1split.version``, ``gr1split.lean_import``:
+   the base every layer may use;
 1. ``gr1split.lang``: the spec language;
 2. ``gr1split.game``: BDDs, encoding, fixpoints, decomposition, strategies;
 3. ``gr1split.run`` and ``gr1split.output``: siblings that never import each other;
@@ -20,7 +21,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "gr1split"
-BASE = {"gr1split.errors", "gr1split.outfile", "gr1split.version"}
+BASE = {"gr1split.errors", "gr1split.outfile", "gr1split.version", "gr1split.lean_import"}
 LAYERS = {"gr1split.lang": 1, "gr1split.game": 2, "gr1split.run": 3, "gr1split.output": 3}
 TOP = 4
 
