@@ -52,11 +52,16 @@ SERIAL_BUDGET_SECONDS = 0.25
 # than this: with 2 workers that saves about half of it, minus the fixed cost.
 POOL_WORTH_SECONDS = 0.8
 # A spec whose system transitions already take this many BDD nodes plays
-# games past the budget (the 40x40 gridworld: 39,000 nodes, games of 0.4 to
-# 1.5 s; the per-cell 30x30: 54,000, games of 0.25 to 1.1 s; the 24x24
-# ones, 11,000 and 30,000, play games of 0.1 to 0.45 s): its games go to
-# the pool at once, without spending the budget in-process first.
-LARGE_TRANSITIONS_NODES = 35_000
+# games past the budget: its games go to the pool at once, without spending
+# the budget in-process first. Measured 2026-12-21 (check, 2 jobs, three
+# runs each, medians, against the earlier 35,000): gridworlds of density
+# 0.1 and 6 goals, arithmetic 24x24 (11,000 nodes) 1.45 s against 1.67 s
+# and 30x30 (18,000) 2.56 against 2.85; per-cell 18x18 (18,000) 1.99 against
+# 2.24, 20x20 (22,000) 2.48 against 2.80, 22x22 (29,000) 3.19 against 3.61,
+# 24x24 (30,000) 3.31 against 3.37; synth at arithmetic 24x24 3.07 s against
+# 3.43 and 30x30 6.19 against 6.91, per-cell 20x20 3.67 against 3.62. Below it, arithmetic 20x20 (8,400 nodes, games of 0.05 to 0.3 s)
+# took 1.14 s at once against 1.08 s with the budget.
+LARGE_TRANSITIONS_NODES = 10_000
 
 
 def default_jobs() -> int:
