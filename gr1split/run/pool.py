@@ -59,8 +59,9 @@ POOL_WORTH_SECONDS = 0.8
 # and 30x30 (18,000) 2.56 against 2.85; per-cell 18x18 (18,000) 1.99 against
 # 2.24, 20x20 (22,000) 2.48 against 2.80, 22x22 (29,000) 3.19 against 3.61,
 # 24x24 (30,000) 3.31 against 3.37; synth at arithmetic 24x24 3.07 s against
-# 3.43 and 30x30 6.19 against 6.91, per-cell 20x20 3.67 against 3.62. Below it, arithmetic 20x20 (8,400 nodes, games of 0.05 to 0.3 s)
-# took 1.14 s at once against 1.08 s with the budget.
+# 3.43 and 30x30 6.19 against 6.91, per-cell 20x20 3.67 against 3.62. Below
+# it, arithmetic 20x20 (8,400 nodes, games of 0.05 to 0.3 s) took 1.14 s at
+# once against 1.08 s with the budget.
 LARGE_TRANSITIONS_NODES = 10_000
 
 
