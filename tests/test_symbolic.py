@@ -26,6 +26,7 @@ from gr1split.errors import SpecError
 from gr1split.game.strategy import least_output
 from gr1split.output.aiger_format import (
     AigerError,
+    AndInverterGraph,
     _binary_ands,
     _write_binary_ands,
     read_aiger,
@@ -583,6 +584,20 @@ def test_binary_reader_reads_a_hand_written_circuit():
     # A delta of two bytes: 130 = 0x82 0x01 (7 bits a byte, least significant first).
     wide = b"aig 66 65 0 1 1\n132\n\x82\x01\x00"
     assert read_aiger(wide).ands == [(132, 2, 2)]
+
+
+def test_mux_makes_the_gates_ite_makes_in_the_same_order():
+    """The circuit builder's inline multiplexer against ite, on every literal triple
+    over four inputs and their constants (folded or not), from a graph with gates."""
+    literals = range(10)
+    for c in literals:
+        for t in literals:
+            for e in literals:
+                graphs = [AndInverterGraph(inputs=list("abcd"), latches=[]) for _ in range(2)]
+                for graph in graphs:
+                    graph.ite(2, 4, 6)  # a gate made before, for the lookups to find
+                assert graphs[0].mux(c, t, e) == graphs[1].ite(c, t, e), (c, t, e)
+                assert graphs[0].ands == graphs[1].ands, (c, t, e)
 
 
 def test_binary_gates_read_back_with_deltas_of_one_to_five_bytes():

@@ -75,13 +75,13 @@ class AndInverterGraph:
         """:meth:`ite` with the usual case inline: the same gates, made in the same order.
 
         The usual case, a BDD node's (c its bit's literal, t and e its
-        children's): t and e are no constants and differ, and neither is c or
-        ¬c, so none of the three conjunctions folds, and the two inner gates
+        children's): no operand is a constant, t and e differ, and neither is
+        c or ¬c, so none of the three conjunctions folds, and the two inner gates
         (on different operands) differ. The three gates are then looked up
         and made here, without the six calls :meth:`ite` makes (the 40x40
         gridworld's controller: 2.2 million gates).
         """
-        if t <= TRUE or e <= TRUE or t == e or c ^ t <= 1 or c ^ e <= 1:
+        if c <= TRUE or t <= TRUE or e <= TRUE or t == e or c ^ t <= 1 or c ^ e <= 1:
             return self.ite(c, t, e)
         gates, ands = self._gates, self.ands
         offset = len(self.inputs) + len(self.latches)
