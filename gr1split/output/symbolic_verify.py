@@ -190,8 +190,8 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
             continue
         try:
             level, low, high = entry
-            low = built[low] if low.__class__ is not int or low > 0 else ~built[-low]
-            high = built[high] if high.__class__ is not int or high > 0 else ~built[-high]
+            low = built[low] if low in built else ~built[-low]
+            high = built[high] if high in built else ~built[-high]
             node = ite(var_at[level], high, low)
         except (TypeError, ValueError, KeyError):
             node = None
