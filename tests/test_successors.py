@@ -12,6 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import gr1split
+from gr1split.game import edges as edge_module
+from gr1split.game.encode import encode_spec
 from gr1split.output.automaton import (
     AutomatonTooLarge,
     StateCodec,
@@ -94,6 +96,36 @@ def test_random_decomposed_plans_enumerate_as_node_by_node(random_spec, init, li
     spec = gr1split.parse_spec(random_spec.yaml(), "yaml", "random.yaml")
     edges, jobs = listing
     assert_same_automaton(spec, "decompose", init, edges, jobs)
+
+
+@SETTINGS
+@given(st.lists(st.tuples(st.integers(0, (1 << 24) - 1), st.sets(st.integers(0, 23), max_size=5)),
+                min_size=1, max_size=12),
+       st.sampled_from([1, 4, edge_module.LIST_LIMIT, 1 << 30]))
+def test_the_path_reader_lists_every_minterm_once(cubes, limit):
+    """The reader's masks against dd's minterms, lists and parts both (limit 1 << 30: all lists).
+
+    Each cube fixes the current and next bits but a few (a value and the
+    bits it leaves free), so the minterms stay few enough to list.
+    """
+    game = encode_spec(gr1split.load_spec(SPECS / "grid_5x5_n2.yaml"), reorder="never")
+    bdd = game.bdd
+    masks = edge_module.StateMasks(game)
+    bits = game.state_bits + list(game.to_current)
+    assert len(bits) == 24
+    relation = bdd.false
+    for value, free in cubes:
+        relation = relation | bdd.cube({name: bool(value >> i & 1) for i, name in enumerate(bits)
+                                        if i not in free})
+    expected = sorted(sum(masks.flag[name] for name, value in minterm.items() if value)
+                      for minterm in bdd.pick_iter(relation, care_vars=bits))
+    old_limit = edge_module.LIST_LIMIT
+    edge_module.LIST_LIMIT = limit
+    try:
+        found = edge_module._PathReader(bdd, masks).assignments(relation)
+    finally:
+        edge_module.LIST_LIMIT = old_limit
+    assert sorted(found) == expected
 
 
 @pytest.mark.parametrize("name", ["grid_5x5_n2.yaml", "grid_8x8_n4.yaml"])

@@ -27,6 +27,10 @@ from gr1split.game.encode import SymbolicGame
 
 EdgeTable = dict[int, list[int]]  # source mask: next-state masks, in value order
 
+# A path reader's node keeps its assignments as a list up to this many (see
+# _PathReader).
+LIST_LIMIT = 16
+
 
 class StateMasks:
     """States as integers whose order is the value order of the state tuples.
@@ -169,11 +173,24 @@ def edge_tables(game: SymbolicGame, masks: StateMasks, relations: list) -> list[
 class _PathReader:
     """Every satisfying assignment of the state bits of a BDD, as masks (:class:`StateMasks`).
 
-    ``_below(node)`` lists the assignments of the state bits at the node's
-    level and below; a bit a path skips takes both values. The lists are
-    remembered per node, so a node shared by many paths is read once. The
-    memo holds the nodes it keys, so CUDD cannot free and reuse them, and no
-    BDD is built while a reader is in use, so the levels stay put.
+    Below a node, the assignments of the state bits at its level and lower
+    (a bit a path skips takes both values) number
+    ``count(u) = count(low)·2^(skipped) + count(high)·2^(skipped)``. A node
+    with at most :data:`LIST_LIMIT` of them keeps them as a list, built from
+    its children's lists; a node with more keeps only its two children (a
+    part), and the assignments are written out top-down from the root, each
+    part's lists extended by the bits chosen above it. Each assignment is
+    built once, in a list of the lowest part holding it; building every
+    node's whole list, as the bits of current and next states alternate in
+    the order, built each assignment at about twenty levels (the 30x30
+    gridworld's first mode: 2.8 million list items for 118,258 edges).
+
+    A function is known by its integer (``int(u)``: CUDD's pointer, whose
+    lowest bit marks a complement, so ``int(¬u) = int(u) ^ 1``); what was
+    read below it is remembered under that integer, so a node shared by
+    many paths is read once. Integers hold no reference: the nodes stay
+    alive as the root holds them, and no BDD is built while a reader is in
+    use, so CUDD frees none and the levels stay put.
     """
 
     def __init__(self, bdd, masks: StateMasks):
@@ -185,41 +202,57 @@ class _PathReader:
         self.from_level = [0] * (self.levels + 1)
         for level in range(self.levels - 1, -1, -1):
             self.from_level[level] = self.from_level[level + 1] | flags[level]
-        self._memo: dict[tuple, list[int]] = {}
+        true = int(bdd.true)
+        # Per function: its level, its count and its list or part.
+        self._memo: dict[int, tuple[int, int, object]] = {
+            true: (self.levels, 1, [0]), true ^ 1: (self.levels, 0, [])}
         self._completions: dict[int, list[int]] = {0: [0]}
 
     def assignments(self, u) -> list[int]:
-        top = self.from_level[0] & ~self.from_level[self._level(u)]
-        return self._expand(self._below(u, True), top)
-
-    def _level(self, node) -> int:
-        return self.levels if node.var is None else node.level
-
-    def _below(self, node, value: bool) -> list[int]:
-        key = (node, value)
-        known = self._memo.get(key)
-        if known is not None:
-            return known
-        if node.negated:
-            value = not value
-        if node.var is None:
-            found = [0] if value else []
-        else:
-            level, low, high = self.bdd.succ(node)
-            inner = self.from_level[level + 1]
-            zeros = self._expand(self._below(low, value),
-                                 inner & ~self.from_level[self._level(low)])
-            ones = self._expand(self._below(high, value),
-                                inner & ~self.from_level[self._level(high)])
-            flag = self.flag_at[level]
-            found = zeros + [mask | flag for mask in ones]
-        self._memo[key] = found
+        level, _, part = self._below(u, int(u))
+        found: list[int] = []
+        for extra in self._every_way(self.from_level[0] & ~self.from_level[level]):
+            self._write(part, extra, found)
         return found
 
-    def _expand(self, masks: list[int], free: int) -> list[int]:
-        """``masks`` with the bits of ``free`` set every way."""
-        if not free or not masks:
-            return masks
+    def _below(self, node, ident: int) -> tuple[int, int, object]:
+        """Function ``ident`` (``node`` or its complement): level, count, list or part."""
+        known = self._memo.get(ident)
+        if known is not None:
+            return known
+        level, low, high = self.bdd.succ(node)
+        complement = ident & 1  # of the node's regular function, which succ reads
+        low_level, low_count, low_part = self._below(low, int(low) ^ complement)
+        high_level, high_count, high_part = self._below(high, int(high) ^ complement)
+        inner = self.from_level[level + 1]
+        low_free = inner & ~self.from_level[low_level]
+        high_free = inner & ~self.from_level[high_level]
+        count = (low_count << low_free.bit_count()) + (high_count << high_free.bit_count())
+        flag = self.flag_at[level]
+        if count <= LIST_LIMIT:  # then both children hold lists
+            ones = self._expand(high_part, high_free)
+            part = self._expand(low_part, low_free) + [mask | flag for mask in ones]
+        else:
+            part = (low_part if low_count else None, low_free,
+                    high_part if high_count else None, high_free, flag)
+        found = self._memo[ident] = (level, count, part)
+        return found
+
+    def _write(self, part, prefix: int, found: list[int]) -> None:
+        """Append the assignments of ``part``, each with the bits of ``prefix``."""
+        if type(part) is list:
+            found.extend([prefix | mask for mask in part] if prefix else part)
+            return
+        low, low_free, high, high_free, flag = part
+        if low is not None:
+            for extra in self._every_way(low_free):
+                self._write(low, prefix | extra, found)
+        if high is not None:
+            for extra in self._every_way(high_free):
+                self._write(high, prefix | flag | extra, found)
+
+    def _every_way(self, free: int) -> list[int]:
+        """The bits of ``free`` set every way, as masks."""
         extras = self._completions.get(free)
         if extras is None:
             extras = [0]
@@ -229,4 +262,11 @@ class _PathReader:
                 rest ^= flag
                 extras += [extra | flag for extra in extras]
             self._completions[free] = extras
+        return extras
+
+    def _expand(self, masks: list[int], free: int) -> list[int]:
+        """``masks`` with the bits of ``free`` set every way."""
+        if not free or not masks:
+            return masks
+        extras = self._every_way(free)
         return [mask | extra for mask in masks for extra in extras]
