@@ -128,6 +128,13 @@ def test_the_path_reader_lists_every_minterm_once(cubes, limit):
     assert sorted(found) == expected
 
 
+def test_the_path_reader_lists_nothing_for_false():
+    """FALSE has no assignment (and no bits above it to set every way: there are 2^24)."""
+    game = encode_spec(gr1split.load_spec(SPECS / "grid_5x5_n2.yaml"), reorder="never")
+    assert edge_module._PathReader(game.bdd, edge_module.StateMasks(game)).assignments(
+        game.bdd.false) == []
+
+
 @pytest.mark.parametrize("name", ["grid_5x5_n2.yaml", "grid_8x8_n4.yaml"])
 @pytest.mark.parametrize(("method", "edges", "jobs"), [
     ("monolithic", False, 1), ("decompose", False, 1), ("decompose", True, 1),

@@ -209,8 +209,10 @@ class _PathReader:
         self._completions: dict[int, list[int]] = {0: [0]}
 
     def assignments(self, u) -> list[int]:
-        level, _, part = self._below(u, int(u))
+        level, count, part = self._below(u, int(u))
         found: list[int] = []
+        if count == 0:  # FALSE: no bit above it to set
+            return found
         for extra in self._every_way(self.from_level[0] & ~self.from_level[level]):
             self._write(part, extra, found)
         return found
