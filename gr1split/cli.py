@@ -262,6 +262,13 @@ vacuity_option = click.option(
 )
 
 
+def jobs_option(work: str):
+    """``--jobs``: worker processes for ``work``."""
+    return click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
+                        help=f"Worker processes for {work} "
+                        "(default: $GR1SPLIT_JOBS, else the CPU count).")
+
+
 def solver_options(command):
     """The options that choose how the game is solved: the run's, and how the
     decomposed games are played."""
@@ -273,14 +280,7 @@ def solver_options(command):
             show_default=True,
             help="auto: decompose when every guarantee is a singleton, else monolithic.",
         ),
-        click.option(
-            "--jobs",
-            "-j",
-            type=click.IntRange(min=1),
-            default=None,
-            help="Worker processes for the decomposed games "
-            "(default: $GR1SPLIT_JOBS, else the CPU count).",
-        ),
+        jobs_option("the decomposed games"),
         click.option(
             "--scheduler",
             envvar="GR1SPLIT_SCHEDULER",
@@ -628,9 +628,10 @@ def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
     default=None,
     help="BDD backend of the symbolic check (default: cudd, falling back to autoref).",
 )
+@jobs_option("the symbolic check's memory certificate, on large strategies")
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
-def verify(spec, spec_format, strategy, init, is_counter, bdd, quiet):
+def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
     """Check STRATEGY (json, symbolic json, .aag or .aig) against SPEC.
 
     An explicit automaton (synth --format json) is checked node by node:
@@ -668,7 +669,7 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, quiet):
         controller = symbolic_verify.load_controller(strategy, parsed, bdd)
         for note in controller.notes:
             report.info(f"note: {note}")
-        verdict = symbolic_verify.verify_symbolic(controller, init)
+        verdict = symbolic_verify.verify_symbolic(controller, init, _verifier_fan_out(jobs))
         if verdict.ok:
             click.echo("ok")
             report.info(f"{strategy}: the strategy is correct for {spec} "
@@ -690,6 +691,15 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, quiet):
         sys.exit(0)
     click.echo(f"violation: {verdict.problem}")
     sys.exit(1)
+
+
+def _verifier_fan_out(jobs: int | None):
+    """The symbolic verifier's fan-out (see verify_symbolic): ``jobs`` forked workers."""
+    from gr1split.run.fan_out import fan_out
+    from gr1split.run.pool import default_jobs
+
+    jobs = jobs or default_jobs()
+    return lambda task, items, names: fan_out(task, items, jobs, names, "checking")
 
 
 @main.command()

@@ -63,6 +63,7 @@ so a violation comes with a shortest run to it.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import reduce
 
@@ -73,6 +74,11 @@ from gr1split.lang.spec import Spec
 from gr1split.output.aiger_format import AigerError, read_aiger
 
 SYMBOLIC_FORMAT = "gr1split-symbolic-strategy"
+# fan_out(task, items, names) -> [task(item) for item in items] (verify_symbolic)
+FanOut = Callable[[Callable, list, list], list]
+# The memory certificate hands its fixpoints to fan_out when the edges that
+# keep the memory take this many BDD nodes (see _liveness_by_memory).
+FAN_OUT_NODES = 300_000
 SYMBOLIC_VERSION = 1
 LATCH_PREFIX = "@latch@"
 
@@ -409,8 +415,15 @@ class _ClosedLoop:
         return [self.show(a) for a in reversed(run)]
 
 
-def verify_symbolic(controller: Controller, init: str = "forall-exists") -> SymbolicVerdict:
-    """The checks of the module doc on ``controller``'s closed loop with its spec."""
+def verify_symbolic(controller: Controller, init: str = "forall-exists",
+                    fan_out: FanOut | None = None) -> SymbolicVerdict:
+    """The checks of the module doc on ``controller``'s closed loop with its spec.
+
+    ``fan_out(task, items, names)``, when given, returns ``[task(item) for
+    item in items]`` and may share the items among processes (the CLI passes
+    :func:`gr1split.run.fan_out.fan_out`); the memory certificate hands it
+    its fixpoints, one per memory value, when they are large.
+    """
     circuit = controller.chooses_output
     controller = _without_copies(controller)
     if circuit:  # the manager is full of the gates' BDDs
@@ -425,7 +438,7 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists") -> Symb
         _initial(loop, played, init)
         rings, reached = loop.rings(played)
         _inputs_and_safety(loop, reached)
-        certified = _liveness_by_memory(loop, reached)
+        certified = _liveness_by_memory(loop, reached, fan_out)
         if not certified:
             _liveness(loop, reached)
     except _Violation as v:
@@ -596,7 +609,7 @@ def _liveness(loop: _ClosedLoop, reached) -> None:
             f"again meets guarantee {j + 1} ({formula})", bdd.let(example, z))
 
 
-def _liveness_by_memory(loop: _ClosedLoop, reached) -> bool:
+def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = None) -> bool:
     """Whether the controller's goal memory proves check 4 (the memory certificate).
 
     Let m be the bits said to hold the goal memory and K + 1 the number of
@@ -610,6 +623,10 @@ def _liveness_by_memory(loop: _ClosedLoop, reached) -> bool:
       the state it reaches (so on the edge that leaves it). A v that no
       reachable edge moves on from witnesses every ψj;
     - *no fair stay*: ``_fair_states`` on the edges that keep m is empty.
+      Those edges keep m, so the fixpoint splits into one per value v, on
+      the states and edges with m = v; each is computed alone (largest
+      first, through ``fan_out`` when the edges are large: see
+      :func:`verify_symbolic`), and all must be empty.
 
     Then a fair run changes m infinitely often, so m runs through every value
     forever, leaving each v on an edge that witnesses its guarantees: every ψj
@@ -640,4 +657,20 @@ def _liveness_by_memory(loop: _ClosedLoop, reached) -> bool:
     if unwitnessed:
         return False
     staying = game.manager.restrict(loop.moves & kept, reached)
-    return _fair_states(loop, staying, reached) == bdd.false
+    _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
+    cubes = [_value_cube(bdd, memory, value) for value in range(count)]
+    sizes = {value: bdd.count(reached & cube, nvars=len(loop.current))
+             for value, cube in enumerate(cubes)}
+    values = sorted((v for v in sizes if sizes[v] > 0), key=lambda v: -sizes[v])
+
+    def no_fair_stay(value: int) -> bool:
+        cube = cubes[value]
+        return _fair_states(loop, staying & cube, reached & cube) == bdd.false
+
+    run = fan_out if fan_out is not None and len(staying) >= FAN_OUT_NODES else _here
+    return all(run(no_fair_stay, values, [f"memory value {v}" for v in values]))
+
+
+def _here(task: Callable, items: list, names: list) -> list:
+    """The fan-out of :func:`verify_symbolic` that runs everything in this process."""
+    return [task(item) for item in items]

@@ -47,8 +47,9 @@ class TimeLimit(RunError):
 class Board:
     """Per-game status in shared memory: pid, phase, ring, BDD nodes."""
 
-    def __init__(self, context, names: list[str]):
+    def __init__(self, context, names: list[str], doing: str = "playing game"):
         self.names = names
+        self.doing = doing  # what a worker does to a named entry, for messages
         self._cells = context.Array("q", len(names) * _FIELDS, lock=False)
 
     def start(self, slot: int) -> None:
@@ -108,7 +109,7 @@ def watching(board: Board, progress=None, interval: float = 0.05):
                 if progress is not None and phase != PENDING:
                     progress.game(name, "done" if phase == DONE else "running", ring, nodes)
                 if dead is None and phase == RUNNING and pid and not _alive(pid):
-                    dead = (f"the worker playing game {name} (pid {pid}) died "
+                    dead = (f"the worker {board.doing} {name} (pid {pid}) died "
                             "(killed, or out of memory)")
             if dead is None:
                 dead_since = None

@@ -1,0 +1,118 @@
+"""gr1split.run.fan_out: parts of a computation in forked workers, and the verifier on it."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import pytest
+
+import gr1split
+from gr1split.output import symbolic_verify
+from gr1split.output.symbolic import write_symbolic
+from gr1split.run.fan_out import PartFailed, fan_out
+from gr1split.run.supervise import WorkerLost
+from gr1split.solve import synthesize_symbolic
+from tests.conftest import SPECS
+
+
+def test_parts_read_bdds_built_before_the_fork_and_answer_in_order():
+    from dd import autoref
+
+    bdd = autoref.BDD()
+    bdd.declare("a", "b", "c")
+    u = bdd.add_expr(r"a \/ (b /\ ~ c)")
+    cubes = [bdd.add_expr(e) for e in ("a", "~ a", "b", "c", r"~ a /\ ~ b")]
+
+    def count(k: int) -> tuple[int, int]:
+        return int(bdd.count(u & cubes[k], nvars=3)), os.getpid()
+
+    answers = fan_out(count, range(len(cubes)), jobs=2)
+    assert [n for n, _ in answers] == [int(bdd.count(u & c, nvars=3)) for c in cubes]
+    pids = {pid for _, pid in answers}
+    assert os.getpid() not in pids  # played in the workers, not here
+
+
+def test_one_job_runs_here():
+    assert fan_out(lambda k: (k, os.getpid()), [1, 2], jobs=1) == [(1, os.getpid()),
+                                                                  (2, os.getpid())]
+
+
+def test_a_part_that_raises_names_itself():
+    def task(k: int) -> int:
+        if k == 3:
+            raise ValueError("three")
+        return k
+
+    with pytest.raises(PartFailed, match=r"part 3 failed in a worker: ValueError: three"):
+        fan_out(task, [1, 2, 3], jobs=2, names=["part 1", "part 2", "part 3"])
+
+
+def test_a_worker_that_dies_stops_the_fan_out():
+    def task(k: int) -> int:
+        if k == 1:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return k
+
+    with pytest.raises(WorkerLost, match=r"the worker checking value 1 \(pid \d+\) died"):
+        fan_out(task, [0, 1], jobs=2, names=["value 0", "value 1"], doing="checking")
+
+
+def strategy_file(tmp_path, name: str, broken=None):
+    spec = gr1split.load_spec(SPECS / name)
+    strategy = synthesize_symbolic(spec, jobs=1).strategy
+    if broken is not None:
+        strategy = broken(strategy)
+    path = tmp_path / "s.json"
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    return spec, path
+
+
+def forked(jobs: int, calls: list):
+    def run(task, items, names):
+        calls.append(names)
+        return fan_out(task, items, jobs, names, "checking")
+    return run
+
+
+def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkeypatch):
+    """One part per reachable memory value, largest first; the same verdict as in-process."""
+    monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
+    calls: list = []
+    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+                                              fan_out=forked(2, calls))
+    reference = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec))
+    assert verdict == reference and verdict.ok and verdict.by_memory
+    assert len(calls) == 1 and sorted(calls[0]) == [f"memory value {v}" for v in range(4)]
+
+
+def test_a_fair_stay_found_in_a_worker_leaves_the_verdict_to_the_full_check(tmp_path,
+                                                                              monkeypatch):
+    from tests.test_symbolic import broken
+
+    monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "freeze", 0))
+    calls: list = []
+    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+                                              fan_out=forked(2, calls))
+    assert calls  # the certificate got as far as its fixpoints, and one was not empty
+    assert not verdict.ok and verdict.failed == "liveness" and verdict.run
+    assert not verdict.by_memory
+
+
+def test_small_strategies_stay_in_process(tmp_path):
+    spec, path = strategy_file(tmp_path, "grid_5x5_n2.yaml")
+    calls: list = []
+    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+                                              fan_out=forked(2, calls))
+    assert verdict.ok and verdict.by_memory and calls == []
+
+
+def test_cli_verify_takes_jobs(run_cli, tmp_path):
+    path = tmp_path / "s.json"
+    assert run_cli("synth", "-j", "1", str(SPECS / "grid_5x5_n2.yaml"), "--format", "bdd",
+                   "-o", str(path))[0] == 0
+    code, out, _ = run_cli("verify", "-j", "2", str(SPECS / "grid_5x5_n2.yaml"), str(path))
+    assert code == 0 and out.startswith("ok")
