@@ -70,6 +70,12 @@ def guarded(command):
     def wrapper(*args, **kwargs):
         try:
             return command(*args, **kwargs)
+        except SystemExit as exc:
+            # The command's own exit, raised again below without its traceback:
+            # the traceback's frames would keep the command's BDDs alive, and
+            # once collected as a cycle (the test runner keeps the exception),
+            # their manager could go first (dd: "Still N nodes referenced").
+            status = exc.code
         except click.ClickException:
             raise  # click reports its own usage errors (exit 2)
         except SpecError as exc:
@@ -96,6 +102,7 @@ def guarded(command):
             traceback.print_exc()
             click.echo("gr1split: internal error (please report it with the spec)", err=True)
             sys.exit(EXIT_RUN)
+        sys.exit(status)
 
     return wrapper
 
@@ -666,19 +673,7 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
         verdict = verifier.verify_counter(parsed, data, init=init, source=strategy)
         what = "counter-strategy"
     elif symbolic_verify.is_symbolic_strategy(strategy):
-        controller = symbolic_verify.load_controller(strategy, parsed, bdd)
-        for note in controller.notes:
-            report.info(f"note: {note}")
-        verdict = symbolic_verify.verify_symbolic(controller, init, _verifier_fan_out(jobs))
-        if verdict.ok:
-            click.echo("ok")
-            report.info(f"{strategy}: the strategy is correct for {spec} "
-                        f"({verdict.reachable} reachable states with their memory)")
-            sys.exit(0)
-        click.echo(f"violation: {verdict.problem}")
-        for k, state in enumerate(verdict.run):
-            click.echo(f"  step {k}: {state}")
-        sys.exit(1)
+        sys.exit(_verify_symbolically(parsed, spec, strategy, init, bdd, jobs, report))
     else:
         from gr1split.output import verify as verifier
 
@@ -691,6 +686,26 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
         sys.exit(0)
     click.echo(f"violation: {verdict.problem}")
     sys.exit(1)
+
+
+def _verify_symbolically(parsed, spec: str, strategy: str, init: str, bdd: str | None,
+                         jobs: int | None, report: Reporter) -> int:
+    """The symbolic check of ``verify``, printed; its exit status."""
+    from gr1split.output import symbolic_verify
+
+    controller = symbolic_verify.load_controller(strategy, parsed, bdd)
+    for note in controller.notes:
+        report.info(f"note: {note}")
+    verdict = symbolic_verify.verify_symbolic(controller, init, _verifier_fan_out(jobs))
+    if verdict.ok:
+        click.echo("ok")
+        report.info(f"{strategy}: the strategy is correct for {spec} "
+                    f"({verdict.reachable} reachable states with their memory)")
+        return 0
+    click.echo(f"violation: {verdict.problem}")
+    for k, state in enumerate(verdict.run):
+        click.echo(f"  step {k}: {state}")
+    return 1
 
 
 def _verifier_fan_out(jobs: int | None):
