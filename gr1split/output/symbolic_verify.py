@@ -74,13 +74,15 @@ from gr1split.lang.spec import Spec
 from gr1split.output.aiger_format import AigerError, read_aiger
 
 SYMBOLIC_FORMAT = "gr1split-symbolic-strategy"
+SYMBOLIC_VERSION = 1
+LATCH_PREFIX = "@latch@"
 # fan_out(task, items, names) -> [task(item) for item in items] (verify_symbolic)
 FanOut = Callable[[Callable, list, list], list]
 # The memory certificate hands its fixpoints to fan_out when the edges that
-# keep the memory take this many BDD nodes (see _liveness_by_memory).
+# keep the memory take this many BDD nodes (see _liveness_by_memory): at
+# 40x40 (431,000 nodes) two workers took 2.8-3.0 s against 5.15 s on one
+# core; at 30x30 (152,559) they gained nothing.
 FAN_OUT_NODES = 300_000
-SYMBOLIC_VERSION = 1
-LATCH_PREFIX = "@latch@"
 
 
 @dataclass
