@@ -562,15 +562,23 @@ def test_verify_rejects_a_file_for_another_spec(tmp_path, run_cli):
     assert code == 2 and "inputs must be named" in err, err
 
 
-def test_verify_rejects_a_node_that_points_forward(tmp_path, run_cli):
+@pytest.mark.parametrize(("line", "named"), [
+    ('"2": [0, "F", 99999999],', "'2'"),  # an edge to no earlier node
+    ('"2": [999, "F", "T"],', "'2'"),  # a level no variable has
+    ('"2": [0, "F"],', "'2'"),  # not a triple
+    ('"1": [0, "F", "T"],', "'1'"),  # 1 is TRUE's number
+    ('"x2": [0, "F", "T"],', "'x2'"),  # not a number
+    ('"+2": [0, "F", "T"],', "'+2'"),  # a number, but not as the writer writes one
+])
+def test_verify_rejects_a_bad_node(tmp_path, run_cli, line, named):
     path = tmp_path / "s.json"
     run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
     lines = path.read_text().splitlines()
     first = next(k for k, line in enumerate(lines) if line.startswith('"2": '))
-    lines[first] = '"2": [0, "F", 99999999],'
+    lines[first] = line
     path.write_text("\n".join(lines) + "\n")
     code, out, err = run_cli("verify", str(GRID), str(path))
-    assert code == 2 and "bad node '2'" in err and "Traceback" not in err, err
+    assert code == 2 and f"bad node {named}" in err and "Traceback" not in err, err
 
 
 # y = a AND b as a binary file: header, output line, gate 6 as deltas 6-4, 4-2, symbols.

@@ -200,13 +200,13 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
             level, low, high = entry
             low = built[low] if low in built else ~built[-low]
             high = built[high] if high in built else ~built[-high]
-            node = ite(var_at[level], high, low)
+            number = int(key)
+            if number < 2 or number in built or not key.isdigit():
+                raise ValueError
+            built[number] = ite(var_at[level], high, low)
         except (TypeError, ValueError, KeyError):
-            node = None
-        number = int(key) if key.isdigit() else 0
-        _expect(node is not None and number >= 2 and number not in built,
-                f"bad node {key!r}: {entry!r} (a level, or an edge to no earlier node)", where)
-        built[number] = node
+            raise SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
+                            "earlier node)", where) from None
 
     def edge(e):
         _expect(isinstance(e, (int, str)) and (e in built or isinstance(e, int) and -e in built),
