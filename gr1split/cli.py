@@ -64,36 +64,39 @@ class Reporter:
 
 
 def guarded(command):
-    """Turn the library's exceptions into messages and exit codes, never tracebacks."""
+    """Turn the library's exceptions into messages and exit codes, never tracebacks.
+
+    The exit is raised after the ``try``, from no exception: a traceback
+    (of the command's own exit, or of the error it is raised for, as its
+    context) holds the frames that hold the command's BDDs, and once
+    collected as a cycle (the test runner keeps the exit) their manager
+    could be freed before them (dd: "Still N nodes referenced").
+    """
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         try:
             return command(*args, **kwargs)
         except SystemExit as exc:
-            # The command's own exit, raised again below without its traceback:
-            # the traceback's frames would keep the command's BDDs alive, and
-            # once collected as a cycle (the test runner keeps the exception),
-            # their manager could go first (dd: "Still N nodes referenced").
             status = exc.code
         except click.ClickException:
             raise  # click reports its own usage errors (exit 2)
         except SpecError as exc:
             click.echo(str(exc), err=True)
-            sys.exit(EXIT_INPUT)
+            status = EXIT_INPUT
         except UsageError as exc:
             click.echo(f"gr1split: error: {exc}", err=True)
-            sys.exit(EXIT_INPUT)
+            status = EXIT_INPUT
         except (RunError, MemoryError) as exc:
             click.echo(f"gr1split: error: {exc or 'out of memory'}", err=True)
-            sys.exit(EXIT_RUN)
+            status = EXIT_RUN
         except KeyboardInterrupt:
             click.echo("gr1split: interrupted", err=True)
-            sys.exit(EXIT_INTERRUPTED)
+            status = EXIT_INTERRUPTED
         except OSError as exc:
             click.echo(f"gr1split: error: {exc.strerror or exc}"
                        + (f": {exc.filename}" if exc.filename else ""), err=True)
-            sys.exit(EXIT_RUN)
+            status = EXIT_RUN
         except Exception:
             # A bug of gr1split's own: show it, but never with status 1, which
             # a pipeline reads as "unrealizable" or "the strategy is wrong".
@@ -101,7 +104,7 @@ def guarded(command):
 
             traceback.print_exc()
             click.echo("gr1split: internal error (please report it with the spec)", err=True)
-            sys.exit(EXIT_RUN)
+            status = EXIT_RUN
         sys.exit(status)
 
     return wrapper

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gc
 import json
+import re
 import subprocess
 import sys
 
@@ -197,3 +199,29 @@ def test_a_check_loads_no_scratch_file_machinery():
     shown = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                            check=True).stdout.split()
     assert shown[-2:] == ["False", "False"]
+
+
+def test_verify_leaves_no_bdd_for_the_collector_to_free_in_the_wrong_order(run_cli, tmp_path,
+                                                                            monkeypatch):
+    """An exit's traceback (or its error's, as its context) held the command's frames, and
+    with them a cycle through the controller's BDDs and their manager; collected, the
+    manager went first, and dd said "Still N nodes referenced upon shutdown"."""
+    path = tmp_path / "s.json"
+    assert run_cli("synth", "-j", "1", str(SPECS / "grid_5x5_n2.yaml"), "--format", "bdd",
+                   "-o", str(path))[0] == 0
+    gc.collect()
+    unraisable: list = []
+    monkeypatch.setattr(sys, "unraisablehook", unraisable.append)
+    # A dropped memory update (no state answers an input) exits 1 the same way.
+    dropped = tmp_path / "dropped.json"
+    dropped.write_text(re.sub(r'"memory_update": -?\d+', '"memory_update": "F"',
+                              path.read_text()))
+    # And a node that points forward exits 2 from inside the reader.
+    forward = tmp_path / "forward.json"
+    forward.write_text(re.sub(r'^"2": .*$', '"2": [0, "F", 99999999],', path.read_text(),
+                              count=1, flags=re.M))
+    codes = []
+    for strategy in (path, dropped, forward):
+        codes.append(run_cli("verify", str(SPECS / "grid_5x5_n2.yaml"), str(strategy))[0])
+        gc.collect()
+    assert codes == [0, 1, 2] and unraisable == []

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import re
 import signal
 
 import pytest
@@ -118,27 +117,3 @@ def test_cli_verify_takes_jobs(run_cli, tmp_path):
     code, out, _ = run_cli("verify", "-j", "2", str(SPECS / "grid_5x5_n2.yaml"), str(path))
     assert code == 0 and out.startswith("ok")
 
-
-def test_verify_leaves_no_bdd_for_the_collector_to_free_in_the_wrong_order(run_cli, tmp_path,
-                                                                            monkeypatch):
-    """The exit's traceback held the command's frame, and with it a cycle through the
-    controller's BDDs and their manager; collected, the manager went first, and dd said
-    "Still N nodes referenced upon shutdown"."""
-    import gc
-    import sys
-
-    path = tmp_path / "s.json"
-    assert run_cli("synth", "-j", "1", str(SPECS / "grid_5x5_n2.yaml"), "--format", "bdd",
-                   "-o", str(path))[0] == 0
-    gc.collect()
-    unraisable: list = []
-    monkeypatch.setattr(sys, "unraisablehook", unraisable.append)
-    # A dropped memory update (no state answers an input) exits 1 the same way.
-    dropped = tmp_path / "dropped.json"
-    dropped.write_text(re.sub(r'"memory_update": -?\d+', '"memory_update": "F"',
-                              path.read_text()))
-    codes = []
-    for strategy in (path, dropped):
-        codes.append(run_cli("verify", str(SPECS / "grid_5x5_n2.yaml"), str(strategy))[0])
-        gc.collect()
-    assert codes == [0, 1] and unraisable == []
