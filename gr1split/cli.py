@@ -713,11 +713,14 @@ def _verify_symbolically(parsed, spec: str, strategy: str, init: str, bdd: str |
 
 def _verifier_fan_out(jobs: int | None):
     """The symbolic verifier's fan-out (see verify_symbolic): ``jobs`` forked workers."""
-    from gr1split.run.fan_out import fan_out
     from gr1split.run.pool import default_jobs
+    from gr1split.run.tasks import TaskPool
 
-    jobs = jobs or default_jobs()
-    return lambda task, items, names: fan_out(task, items, jobs, names, "checking")
+    def fan_out(task, items: list, names: list) -> list:
+        with TaskPool(task, jobs=jobs or default_jobs(), capacity=len(items)) as pool:
+            return pool.map(items, names)
+
+    return fan_out
 
 
 @main.command()

@@ -422,9 +422,9 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists",
     """The checks of the module doc on ``controller``'s closed loop with its spec.
 
     ``fan_out(task, items, names)``, when given, returns ``[task(item) for
-    item in items]`` and may share the items among processes (the CLI passes
-    :func:`gr1split.run.fan_out.fan_out`); the memory certificate hands it
-    its fixpoints, one per memory value, when they are large.
+    item in items]`` and may share the items among processes (the CLI maps
+    them over a :class:`gr1split.run.tasks.TaskPool`); the memory certificate
+    hands it its fixpoints, one per memory value, when they are large.
     """
     circuit = controller.chooses_output
     controller = _without_copies(controller)

@@ -6,7 +6,8 @@ items spread over the workers, and the workers live from the pool's start to
 its end, whatever the number of batches (a search that asks many small
 batches pays the start-up once). It knows nothing of what a task does: a core
 search (:mod:`gr1split.core`) maps the realizability checks of candidate
-sub-specs through it, and any batch of independent checks can.
+sub-specs through it, the symbolic verifier its memory certificate's
+fixpoints (one per memory value), and any batch of independent checks can.
 
 - One job and no scheduler: in this process, in order.
 - ``jobs > 1``: joblib's ``multiprocessing`` backend with the ``fork`` start
@@ -92,7 +93,7 @@ class TaskPool:
             from joblib import Parallel, parallel_config
 
             context = multiprocessing.get_context("fork")
-            self._board = Board(context, [""] * self.capacity)
+            self._board = Board(context, [""] * self.capacity, "running")
             key = id(self._board)
             _RUNNING[key] = (self.task, self._board)
             self._stack.callback(_RUNNING.pop, key)

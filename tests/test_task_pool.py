@@ -1,4 +1,4 @@
-"""gr1split.run.fan_out: parts of a computation in forked workers, and the verifier on it."""
+"""gr1split.run.tasks.TaskPool on forked workers, and the symbolic verifier's use of it."""
 
 from __future__ import annotations
 
@@ -8,10 +8,11 @@ import signal
 import pytest
 
 import gr1split
+from gr1split.cli import _verifier_fan_out
 from gr1split.output import symbolic_verify
 from gr1split.output.symbolic import write_symbolic
-from gr1split.run.fan_out import PartFailed, fan_out
-from gr1split.run.supervise import WorkerLost
+from gr1split.run.supervise import GameFailed, WorkerLost
+from gr1split.run.tasks import TaskPool
 from gr1split.solve import synthesize_symbolic
 from tests.conftest import SPECS
 
@@ -27,15 +28,16 @@ def test_parts_read_bdds_built_before_the_fork_and_answer_in_order():
     def count(k: int) -> tuple[int, int]:
         return int(bdd.count(u & cubes[k], nvars=3)), os.getpid()
 
-    answers = fan_out(count, range(len(cubes)), jobs=2)
+    with TaskPool(count, jobs=2, capacity=len(cubes)) as pool:
+        answers = pool.map(range(len(cubes)))
     assert [n for n, _ in answers] == [int(bdd.count(u & c, nvars=3)) for c in cubes]
     pids = {pid for _, pid in answers}
     assert os.getpid() not in pids  # played in the workers, not here
 
 
 def test_one_job_runs_here():
-    assert fan_out(lambda k: (k, os.getpid()), [1, 2], jobs=1) == [(1, os.getpid()),
-                                                                  (2, os.getpid())]
+    with TaskPool(lambda k: (k, os.getpid()), jobs=1) as pool:
+        assert pool.map([1, 2]) == [(1, os.getpid()), (2, os.getpid())]
 
 
 def test_a_part_that_raises_names_itself():
@@ -44,18 +46,20 @@ def test_a_part_that_raises_names_itself():
             raise ValueError("three")
         return k
 
-    with pytest.raises(PartFailed, match=r"part 3 failed in a worker: ValueError: three"):
-        fan_out(task, [1, 2, 3], jobs=2, names=["part 1", "part 2", "part 3"])
+    with pytest.raises(GameFailed, match=r"part 3 failed in a worker: ValueError: three"):
+        with TaskPool(task, jobs=2, capacity=3) as pool:
+            pool.map([1, 2, 3], names=["part 1", "part 2", "part 3"])
 
 
-def test_a_worker_that_dies_stops_the_fan_out():
+def test_a_worker_that_dies_stops_the_map():
     def task(k: int) -> int:
         if k == 1:
             os.kill(os.getpid(), signal.SIGKILL)
         return k
 
-    with pytest.raises(WorkerLost, match=r"the worker checking value 1 \(pid \d+\) died"):
-        fan_out(task, [0, 1], jobs=2, names=["value 0", "value 1"], doing="checking")
+    with pytest.raises(WorkerLost, match=r"the worker running value 1 \(pid \d+\) died"):
+        with TaskPool(task, jobs=2, capacity=2) as pool:
+            pool.map([0, 1], names=["value 0", "value 1"])
 
 
 def strategy_file(tmp_path, name: str, broken=None):
@@ -70,9 +74,12 @@ def strategy_file(tmp_path, name: str, broken=None):
 
 
 def forked(jobs: int, calls: list):
+    """The CLI's fan-out on ``jobs`` workers, recording the names of each batch."""
+    fan_out = _verifier_fan_out(jobs)
+
     def run(task, items, names):
         calls.append(names)
-        return fan_out(task, items, jobs, names, "checking")
+        return fan_out(task, items, names)
     return run
 
 
