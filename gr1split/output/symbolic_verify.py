@@ -661,13 +661,12 @@ def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = Non
     staying = game.manager.restrict(loop.moves & kept, reached)
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
     cubes = [_value_cube(bdd, memory, value) for value in range(count)]
-    sizes = {value: bdd.count(reached & cube, nvars=len(loop.current))
-             for value, cube in enumerate(cubes)}
-    values = sorted((v for v in sizes if sizes[v] > 0), key=lambda v: -sizes[v])
+    reached_with = [reached & cube for cube in cubes]  # per value, its reachable states
+    sizes = [bdd.count(states, nvars=len(loop.current)) for states in reached_with]
+    values = sorted((v for v in range(count) if sizes[v] > 0), key=lambda v: -sizes[v])
 
     def no_fair_stay(value: int) -> bool:
-        cube = cubes[value]
-        return _fair_states(loop, staying & cube, reached & cube) == bdd.false
+        return _fair_states(loop, staying & cubes[value], reached_with[value]) == bdd.false
 
     run = fan_out if fan_out is not None and len(staying) >= FAN_OUT_NODES else _here
     return all(run(no_fair_stay, values, [f"memory value {v}" for v in values]))
