@@ -581,6 +581,48 @@ def test_verify_rejects_a_bad_node(tmp_path, run_cli, line, named):
     assert code == 2 and f"bad node {named}" in err and "Traceback" not in err, err
 
 
+def _renumbered(text: str, start: int) -> str:
+    """A bdd strategy file with its nodes from ``start`` on numbered 1000 up, as
+    dd's own dump numbers them (by pointer, not 2, 3, ... in file order)."""
+
+    def number(edge: str) -> str:
+        if edge.startswith('"'):
+            return edge
+        n = int(edge)
+        moved = abs(n) + 1000 if abs(n) >= start else abs(n)
+        return str(-moved if n < 0 else moved)
+
+    def line(text_line: str) -> str:
+        node = re.fullmatch(r'"(\d+)": \[(\d+), ([^,]+), ([^\]]+)\],', text_line)
+        if node:
+            key, level, low, high = node.groups()
+            return f'"{number(key)}": [{level}, {number(low)}, {number(high)}],'
+        if text_line.startswith('"roots"'):
+            roots = json.loads("{" + text_line + "}")["roots"]
+            return '"roots": ' + json.dumps({k: int(number(str(v))) for k, v in roots.items()})
+        return text_line
+
+    return "\n".join(line(x) for x in text.splitlines()) + "\n"
+
+
+@pytest.mark.parametrize("start", [2, 40])
+def test_verify_reads_nodes_numbered_as_dd_numbers_them(tmp_path, run_cli, start):
+    """From the first id out of the writer's run on, the reader keys nodes by id."""
+    path = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
+    text = path.read_text()
+    renumbered = _renumbered(text, start)
+    assert f'"{start + 1000}": ' in renumbered and f'"{start}": ' not in renumbered
+    path.write_text(renumbered)
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert (code, out) == (0, "ok\n"), err
+    moved = start + 1005  # a node past the run: its level is no variable's
+    path.write_text(re.sub(rf'^"{moved}": .*$', f'"{moved}": [999, "F", "T"],', renumbered,
+                           count=1, flags=re.M))
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and f"bad node '{moved}'" in err and "Traceback" not in err, err
+
+
 # y = a AND b as a binary file: header, output line, gate 6 as deltas 6-4, 4-2, symbols.
 TINY_AIG = b"aig 3 2 0 1 1\n6\n\x02\x02i0 a\ni1 b\no0 y\n"
 

@@ -62,6 +62,7 @@ so a violation comes with a shortest run to it.
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -186,33 +187,7 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
         # The file's own order: each node read is then one new node, not an ITE.
         bdd.reorder(levels)
     var_at = {level: bdd.var(name) for name, level in levels.items()}
-    # Each node's BDD by its number, and the constants by their edges ("T",
-    # "F", 1, -1); an edge -k is the complement of node k, made where it is
-    # used (complements are few: 42,751 of the 40x40 gridworld's 707,384 low
-    # edges and no high edge; reading its nodes took 2.1 s against 3.5 s
-    # with both signs made for every node).
-    built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true, -1: bdd.false}
-    ite = bdd.ite
-    for key, entry in data.items():
-        if key in ("gr1split", "level_of_var", "roots"):
-            continue
-        try:
-            level, low, high = entry
-            low = built[low] if low in built else ~built[-low]
-            high = built[high] if high in built else ~built[-high]
-            number = int(key)
-            if number < 2 or number in built or not key.isdigit():
-                raise ValueError
-            built[number] = ite(var_at[level], high, low)
-        except (TypeError, ValueError, KeyError):
-            raise SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
-                            "earlier node)", where) from None
-
-    def edge(e):
-        _expect(isinstance(e, (int, str)) and (e in built or isinstance(e, int) and -e in built),
-                f"edge {e!r} names no earlier node", where)
-        return built[e] if e in built else ~built[-e]
-
+    edge = _read_nodes(data, var_at, bdd, where)
     roots = data.get("roots")
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
@@ -225,6 +200,90 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
     strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
     return Controller(game, list(bits), initial, strategy & update, False,
                       [("memory", list(bits))] if bits else [], notes, memory=list(bits))
+
+
+_NOT_NODES = ("gr1split", "level_of_var", "roots")  # a file's members that are no node
+
+
+def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
+    """Build a file's nodes in ``bdd``; returns ``edge(e)``, the BDD of an edge of the file.
+
+    A node is ``"id": [level, low, high]``, its children earlier nodes. An
+    edge is ``"T"``, ``"F"``, 1 (TRUE), -1 (FALSE), a node's id, or minus
+    it for the node's complement. Complements are made where they are used:
+    they are few (the 40x40 gridworld's 707,384 nodes have 42,751 in low
+    edges and none in high edges; making both signs of every node took
+    3.5 s against 2.1 s).
+
+    gr1split's writer numbers its nodes 2, 3, ... in file order, so while
+    the ids run so they are kept in a list, indexed by id (40x40 gridworld:
+    1.4–1.7 s against 2.2–2.8 s with a table keyed by id); dd's own files
+    number nodes by CUDD's pointers, and from the first id out of that run
+    on, the nodes go to a table keyed by id.
+    """
+    ite = bdd.ite
+    numbered = [bdd.false, bdd.true]  # node n at index n; index 0 is never an edge
+    constants = {"T": 1, "F": -1}
+    entries = ((key, entry) for key, entry in data.items() if key not in _NOT_NODES)
+    key = entry = None  # the node being read, for the message
+
+    def bad() -> SpecError:
+        return SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
+                         "earlier node)", where)
+
+    def numbered_child(e, count: int):
+        if type(e) is str:
+            e = constants[e]
+        if type(e) is not int or not 0 < abs(e) < count:
+            raise ValueError
+        return numbered[e] if e > 0 else ~numbered[-e]
+
+    for key, entry in entries:
+        count = len(numbered)
+        if key != str(count):
+            break  # not the writer's numbering: the table below takes the rest
+        try:
+            level, low, high = entry
+            if type(low) is str:
+                low = constants[low]
+            if type(high) is str:
+                high = constants[high]
+            if not (0 < abs(low) < count and 0 < abs(high) < count):
+                raise ValueError
+            numbered.append(ite(var_at[level], numbered[high] if high > 0 else ~numbered[-high],
+                                numbered[low] if low > 0 else ~numbered[-low]))
+        except (TypeError, ValueError, KeyError):
+            raise bad() from None
+    else:
+
+        def edge(e):
+            try:
+                return numbered_child(e, len(numbered))
+            except (TypeError, ValueError, KeyError):
+                raise SpecError(f"edge {e!r} names no earlier node", where) from None
+
+        return edge
+    built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true, -1: bdd.false}
+    built.update(enumerate(numbered[2:], start=2))
+    rest = itertools.chain([(key, entry)], entries)  # from the first id out of the run
+    for key, entry in rest:
+        try:
+            level, low, high = entry
+            low = built[low] if low in built else ~built[-low]
+            high = built[high] if high in built else ~built[-high]
+            number = int(key)
+            if number < 2 or number in built or not key.isdigit():
+                raise ValueError
+            built[number] = ite(var_at[level], high, low)
+        except (TypeError, ValueError, KeyError):
+            raise bad() from None
+
+    def edge(e):
+        _expect(isinstance(e, (int, str)) and (e in built or isinstance(e, int) and -e in built),
+                f"edge {e!r} names no earlier node", where)
+        return built[e] if e in built else ~built[-e]
+
+    return edge
 
 
 def _circuit_order(spec: Spec, latch_of: dict[str, int], backend):
