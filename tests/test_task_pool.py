@@ -92,7 +92,23 @@ def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkey
                                               fan_out=forked(2, calls))
     reference = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
-    assert len(calls) == 1 and sorted(calls[0]) == [f"memory value {v}" for v in range(4)]
+    assert len(calls) == 1 and calls[0][0] == "inputs and safety"
+    assert sorted(calls[0][1:]) == [f"memory value {v}" for v in range(4)]
+
+
+def test_a_violation_found_in_a_worker_is_reported_as_in_process(tmp_path, monkeypatch):
+    """Inputs and safety go to the workers with the fixpoints; a failure there is
+    computed again in the parent, for the same violation and run."""
+    from tests.test_symbolic import broken
+
+    monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "flip", 0))
+    calls: list = []
+    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+                                              fan_out=forked(2, calls))
+    reference = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec))
+    assert calls and calls[0][0] == "inputs and safety"  # the certificate's plan held
+    assert verdict == reference and verdict.failed == "safety" and verdict.run
 
 
 def test_a_fair_stay_found_in_a_worker_leaves_the_verdict_to_the_full_check(tmp_path,

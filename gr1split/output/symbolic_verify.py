@@ -49,7 +49,7 @@ first one that fails is reported, with a run from an initial state):
    and ⋀i is ∀i. So the iterations number about the longest backward
    distance, not that times n·m; the inner μY grows by its last ring only.
 
-   Before that, the *memory certificate* (``_liveness_by_memory``): when
+   Before that, the *memory certificate* (``_certificate_plan``): when
    the controller names bits as its goal memory, and on the reachable loop
    the memory only ever moves from v to v⊕1 on an edge that meets ψv, and
    no fair run keeps the memory from some point on, every fair run meets
@@ -80,7 +80,7 @@ LATCH_PREFIX = "@latch@"
 # fan_out(task, items, names) -> [task(item) for item in items] (verify_symbolic)
 FanOut = Callable[[Callable, list, list], list]
 # The memory certificate hands its fixpoints to fan_out when the edges that
-# keep the memory take this many BDD nodes (see _liveness_by_memory): at
+# keep the memory take this many BDD nodes (see _certificate_plan): at
 # 40x40 (431,000 nodes) two workers took 2.8-3.0 s against 5.15 s on one
 # core; at 30x30 (152,559) they gained nothing.
 FAN_OUT_NODES = 300_000
@@ -483,7 +483,8 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists",
     ``fan_out(task, items, names)``, when given, returns ``[task(item) for
     item in items]`` and may share the items among processes (the CLI maps
     them over a :class:`gr1split.run.tasks.TaskPool`); the memory certificate
-    hands it its fixpoints, one per memory value, when they are large.
+    hands it its fixpoints, one per memory value, when they are large, and
+    the checks of inputs and safety with them.
     """
     circuit = controller.chooses_output
     controller = _without_copies(controller)
@@ -498,8 +499,7 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists",
     try:
         _initial(loop, played, init)
         rings, reached = loop.rings(played)
-        _inputs_and_safety(loop, reached)
-        certified = _liveness_by_memory(loop, reached, fan_out)
+        certified = _safety_and_liveness_by_memory(loop, reached, fan_out)
         if not certified:
             _liveness(loop, reached)
     except _Violation as v:
@@ -589,17 +589,34 @@ def _initial(loop: _ClosedLoop, played, init: str) -> None:
 
 
 def _inputs_and_safety(loop: _ClosedLoop, reached) -> None:
-    game, bdd = loop.game, loop.bdd
-    answered = bdd.exist(game.sys_next + [b + "'" for b in loop.controller.bits],
-                         loop.controller.step)
-    unanswered = reached & game.env_trans & ~answered
-    if unanswered != bdd.false:
+    """Checks 2 and 3 of the module doc: raise the first one's violation, if any."""
+    unanswered = _unanswered(loop, reached)
+    if unanswered != loop.bdd.false:
         raise _Violation("inputs", "a reachable state does not answer a legal input",
-                         bdd.exist(game.env_next, unanswered))
-    unsafe = reached & loop.moves & ~game.sys_trans
-    if unsafe != bdd.false:
+                         loop.bdd.exist(loop.game.env_next, unanswered))
+    unsafe = _unsafe(loop, reached)
+    if unsafe != loop.bdd.false:
         raise _Violation("safety", "an answer to a legal input violates sys_safety "
-                         "(or an output's domain)", bdd.exist(loop.next, unsafe))
+                         "(or an output's domain)", loop.bdd.exist(loop.next, unsafe))
+
+
+def _safe(loop: _ClosedLoop, reached) -> bool:
+    """Whether checks 2 and 3 hold (one bit, as a forked worker answers)."""
+    bdd = loop.bdd
+    return _unanswered(loop, reached) == bdd.false and _unsafe(loop, reached) == bdd.false
+
+
+def _unanswered(loop: _ClosedLoop, reached):
+    """The (s, c, x') of a reachable (s, c) and a legal input x' it does not answer."""
+    game = loop.game
+    answered = loop.bdd.exist(game.sys_next + [b + "'" for b in loop.controller.bits],
+                              loop.controller.step)
+    return reached & game.env_trans & ~answered
+
+
+def _unsafe(loop: _ClosedLoop, reached):
+    """The moves from a reachable (s, c) that break ρs."""
+    return reached & loop.moves & ~loop.game.sys_trans
 
 
 def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
@@ -670,8 +687,41 @@ def _liveness(loop: _ClosedLoop, reached) -> None:
             f"again meets guarantee {j + 1} ({formula})", bdd.let(example, z))
 
 
-def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = None) -> bool:
-    """Whether the controller's goal memory proves check 4 (the memory certificate).
+def _safety_and_liveness_by_memory(loop: _ClosedLoop, reached,
+                                   fan_out: FanOut | None = None) -> bool:
+    """Checks 2 and 3 (raising their violation), then whether the memory certificate holds.
+
+    The certificate's fixpoints and the checks of inputs and safety are
+    independent, so they go to ``fan_out`` together, the checks first (40x40
+    gridworld, two workers: the checks took 1.1–1.2 s alone, and the two
+    steps 5.4–6.2 s one after the other against 4.8–5.4 s together, three
+    rounds alternating). A failed check is computed again here for its
+    violation, and reported before anything of check 4.
+    """
+    plan = _certificate_plan(loop, reached)
+    if plan is None:
+        _inputs_and_safety(loop, reached)
+        return False
+    no_fair_stay, values, size = plan
+    checks = ["safety"] + values
+
+    def task(item) -> bool:
+        return _safe(loop, reached) if item == "safety" else no_fair_stay(item)
+
+    run = fan_out if fan_out is not None and size >= FAN_OUT_NODES else _here
+    answers = run(task, checks, ["inputs and safety"] + [f"memory value {v}" for v in values])
+    if not answers[0]:
+        _inputs_and_safety(loop, reached)
+        raise AssertionError("inputs and safety failed in a worker and held here")
+    return all(answers[1:])
+
+
+def _certificate_plan(loop: _ClosedLoop, reached):
+    """The memory certificate's advance and witness conditions, and its fixpoints to run.
+
+    None when the controller has no goal memory or a condition fails, else
+    (``no_fair_stay(v)``, the memory values v to ask it of, largest first,
+    the size in BDD nodes of the edges that keep the memory).
 
     Let m be the bits said to hold the goal memory and K + 1 the number of
     its values, K the largest one on a reachable state. Three conditions on
@@ -693,14 +743,14 @@ def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = Non
     forever, leaving each v on an edge that witnesses its guarantees: every ψj
     is met infinitely often (a v never left would end every fair run that
     reaches it, so no fair run does). This is one fixpoint over (state, m);
-    check 4 proper carries the index j as well, about n times the work. False
-    when a condition fails or there is no memory; check 4 proper then decides
-    (a wrong strategy, or one whose memory means something else, is judged by it).
+    check 4 proper carries the index j as well, about n times the work. When
+    a condition fails or there is no memory, check 4 proper decides (a wrong
+    strategy, or one whose memory means something else, is judged by it).
     """
     game, bdd = loop.game, loop.bdd
     memory = loop.controller.memory
     if not memory or reached == bdd.false:
-        return False
+        return None
 
     memory_next = [m + "'" for m in memory]
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
@@ -713,10 +763,10 @@ def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = Non
     for value in range(count):
         leaving = changes & _value_cube(bdd, memory, value)
         if leaving & ~_value_cube(bdd, memory_next, (value + 1) % count) != bdd.false:
-            return False
+            return None
         unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
     if unwitnessed:
-        return False
+        return None
     staying = game.manager.restrict(loop.moves & kept, reached)
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
     cubes = [_value_cube(bdd, memory, value) for value in range(count)]
@@ -727,8 +777,7 @@ def _liveness_by_memory(loop: _ClosedLoop, reached, fan_out: FanOut | None = Non
     def no_fair_stay(value: int) -> bool:
         return _fair_states(loop, staying & cubes[value], reached_with[value]) == bdd.false
 
-    run = fan_out if fan_out is not None and len(staying) >= FAN_OUT_NODES else _here
-    return all(run(no_fair_stay, values, [f"memory value {v}" for v in values]))
+    return no_fair_stay, values, len(staying)
 
 
 def _here(task: Callable, items: list, names: list) -> list:
