@@ -615,8 +615,14 @@ def _unanswered(loop: _ClosedLoop, reached):
 
 
 def _unsafe(loop: _ClosedLoop, reached):
-    """The moves from a reachable (s, c) that break ρs."""
-    return reached & loop.moves & ~loop.game.sys_trans
+    """The moves from a reachable (s, c) that break ρs.
+
+    The moves that break ρs first, then the reachable ones among them: few
+    moves break it, and the reachable moves are the whole loop (40x40
+    gridworld, separate processes: 0.18–0.20 s against 0.65–0.91 s for the
+    file, 0.59–0.62 s against 0.83–1.57 s for the circuit).
+    """
+    return reached & (loop.moves & ~loop.game.sys_trans)
 
 
 def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
@@ -756,7 +762,9 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
                      if reached & _value_cube(bdd, memory, v) != bdd.false)
     kept = game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'")) for m in memory)
-    changes = reached & loop.moves & ~kept
+    # The moves that change the memory first, then the reachable ones (40x40
+    # gridworld: under 0.01 s against 0.7-1.1 s the other way round).
+    changes = reached & (loop.moves & ~kept)
     witnesses = [goal if game.uses_next(goal) else goal | game.prime(goal)
                  for goal in game.sys_prog]
     unwitnessed = set(range(len(witnesses)))
