@@ -81,8 +81,9 @@ LATCH_PREFIX = "@latch@"
 FanOut = Callable[[Callable, list, list], list]
 # The memory certificate hands its fixpoints to fan_out when the edges that
 # keep the memory take this many BDD nodes (see _certificate_plan): at
-# 40x40 (431,000 nodes) two workers took 2.8-3.0 s against 5.15 s on one
-# core; at 30x30 (152,559) they gained nothing.
+# 40x40 (707,026 nodes; 430,737 cut to the reachable states) two workers
+# took 2.8-3.0 s against 5.15 s on one core; 35x35 (610,461) gains too; at
+# 30x30 (215,758) they gained nothing.
 FAN_OUT_NODES = 300_000
 
 
@@ -775,7 +776,7 @@ def _certificate_plan(loop: _ClosedLoop, reached):
         unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
     if unwitnessed:
         return None
-    staying = game.manager.restrict(loop.moves & kept, reached)
+    staying = loop.moves & kept
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
     cubes = [_value_cube(bdd, memory, value) for value in range(count)]
     reached_with = [reached & cube for cube in cubes]  # per value, its reachable states
@@ -783,7 +784,12 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     values = sorted((v for v in range(count) if sizes[v] > 0), key=lambda v: -sizes[v])
 
     def no_fair_stay(value: int) -> bool:
-        return _fair_states(loop, staying & cubes[value], reached_with[value]) == bdd.false
+        # The edges matter from the reachable states only: cut to those (CUDD's
+        # restrict), value by value, where the fixpoint runs (40x40 gridworld,
+        # two workers: a verification after loading 13.6-14.4 s against
+        # 15.6-16.4 s with the edges of all values cut at once beforehand).
+        edges = game.manager.restrict(staying & cubes[value], reached_with[value])
+        return _fair_states(loop, edges, reached_with[value]) == bdd.false
 
     return no_fair_stay, values, len(staying)
 
