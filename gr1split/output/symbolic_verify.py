@@ -217,10 +217,11 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
     3.5 s against 2.1 s).
 
     gr1split's writer numbers its nodes 2, 3, ... in file order, so while
-    the ids run so they are kept in a list, indexed by id (40x40 gridworld:
-    1.4–1.7 s against 2.2–2.8 s with a table keyed by id); dd's own files
-    number nodes by CUDD's pointers, and from the first id out of that run
-    on, the nodes go to a table keyed by id.
+    the ids run so they are kept in a list, indexed by id (the 40x40
+    gridworld's file, CPU seconds, five rounds alternating: median 1.77 s
+    against 2.15 s with a table keyed by id); dd's own files number nodes
+    by CUDD's pointers, and from the first id out of that run on, the nodes
+    go to a table keyed by id.
     """
     ite = bdd.ite
     numbered = [bdd.false, bdd.true]  # node n at index n; index 0 is never an edge
