@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 import gr1split
 from gr1split.errors import SpecError
 from gr1split.game.strategy import least_output
+from gr1split.output import symbolic_verify
 from gr1split.output.aiger_format import (
     AigerError,
     AndInverterGraph,
@@ -621,6 +622,32 @@ def test_verify_reads_nodes_numbered_as_dd_numbers_them(tmp_path, run_cli, start
                            count=1, flags=re.M))
     code, out, err = run_cli("verify", str(GRID), str(path))
     assert code == 2 and f"bad node '{moved}'" in err and "Traceback" not in err, err
+
+
+def test_the_writers_layout_is_read_without_the_json_parser_and_checked(tmp_path, run_cli):
+    """gr1split's own files take the line reader; any other layout, the JSON parser."""
+    path = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
+    text = path.read_text()
+    members, rows = symbolic_verify._writer_layout(text)
+    data = json.loads(text)
+    assert members == {k: data[k] for k in ("gr1split", "level_of_var", "roots")}
+    assert [r[0] for r in rows] == [k for k in data if k not in members]
+    # The same file laid out otherwise (as json.dump writes it) is read by the parser.
+    other = json.dumps(data, indent=1)
+    assert symbolic_verify._writer_layout(other) is None
+    path.write_text(other)
+    assert run_cli("verify", str(GRID), str(path))[:2] == (0, "ok\n")
+    # Not JSON, in the writer's layout but for the comma that ends the members' line.
+    lines = text.splitlines()
+    lines[1] = lines[1].rstrip(",")
+    path.write_text("\n".join(lines) + "\n")
+    code, _, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and "not JSON" in err and "Traceback" not in err, err
+    # Not JSON either: a number JSON does not write (a leading zero).
+    path.write_text(text.replace('"3": [', '"3": [0', 1))
+    code, _, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and "not JSON" in err, err
 
 
 # y = a AND b as a binary file: header, output line, gate 6 as deltas 6-4, 4-2, symbols.

@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import reduce
@@ -141,10 +142,30 @@ def load_controller(path: str, spec: Spec, bdd: str | None = None) -> Controller
         except AigerError as exc:
             raise SpecError(f"AIGER: {exc}", where) from None
     try:
-        data = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise SpecError(f"the symbolic strategy is not JSON: {exc}", where) from None
-    return _file_controller(data, spec, bdd, where)
+    written = _writer_layout(text)
+    if written is None:
+        data = _parse_json(text, where)
+        return _file_controller(data, spec, bdd, where,
+                                lambda var_at, manager: _read_nodes(data, var_at, manager, where))
+    members, rows = written
+
+    def read_nodes(var_at, manager):
+        edge = _read_rows(rows, var_at, manager, where)
+        if edge is None:  # a row the writer would not write: the JSON reader decides
+            edge = _read_nodes(_parse_json(text, where), var_at, manager, where)
+        return edge
+
+    return _file_controller(members, spec, bdd, where, read_nodes)
+
+
+def _parse_json(text: str, where: Location):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SpecError(f"the symbolic strategy is not JSON: {exc}", where) from None
 
 
 # ---------------------------------------------------------------- reading files
@@ -155,8 +176,12 @@ def _expect(condition: bool, message: str, where: Location) -> None:
         raise SpecError(message, where)
 
 
-def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
-    """The controller of a symbolic strategy file (see gr1split.output.symbolic)."""
+def _file_controller(data, spec: Spec, backend, where: Location, read_nodes) -> Controller:
+    """The controller of a symbolic strategy file (see gr1split.output.symbolic).
+
+    ``data`` holds the file's members but its nodes, which ``read_nodes(var_at,
+    bdd)`` builds, returning the BDD of an edge of the file (:func:`_read_nodes`).
+    """
     head = data.get("gr1split") if isinstance(data, dict) else None
     _expect(isinstance(head, dict) and head.get("format") == SYMBOLIC_FORMAT,
             f"not a {SYMBOLIC_FORMAT} file (no gr1split header)", where)
@@ -188,7 +213,7 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
         # The file's own order: each node read is then one new node, not an ITE.
         bdd.reorder(levels)
     var_at = {level: bdd.var(name) for name, level in levels.items()}
-    edge = _read_nodes(data, var_at, bdd, where)
+    edge = read_nodes(var_at, bdd)
     roots = data.get("roots")
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
@@ -204,6 +229,78 @@ def _file_controller(data, spec: Spec, backend, where: Location) -> Controller:
 
 
 _NOT_NODES = ("gr1split", "level_of_var", "roots")  # a file's members that are no node
+# A node line as gr1split's writer writes it (gr1split.output.symbolic), JSON's
+# number syntax and nothing else: id, level, low and high edges.
+_WRITTEN_EDGE = r'(-?(?:0|[1-9][0-9]*)|"[TF]")'
+_WRITTEN_NODE = re.compile(
+    rf'^"([0-9]+)": \[(0|[1-9][0-9]*), {_WRITTEN_EDGE}, {_WRITTEN_EDGE}\],$', re.M)
+
+
+def _writer_layout(text: str):
+    """A file laid out as gr1split's writer lays it out, read without a JSON parser.
+
+    The writer's layout (:func:`gr1split.output.symbolic.write_symbolic`) is
+    ``{``, a line of the other members but ``roots``, one line a node, the
+    ``roots`` line and ``}``. Returns (the members but the nodes, the node
+    rows as (id, level, low, high) texts), or None for any other layout
+    (then the JSON parser reads the file). Reading the node lines with one
+    regular expression takes a third of the parser's time (40x40 gridworld:
+    0.34–0.48 s against 1.12–1.45 s), and checking each line's whole syntax
+    keeps the file JSON: anything that does not match goes to the parser.
+    """
+    if not text.startswith("{\n"):
+        return None
+    head_end = text.find("\n", 2)
+    roots_at = text.rfind('\n"roots": ')
+    if head_end < 0 or roots_at < head_end or not text[:head_end].endswith(","):
+        return None
+    body = text[head_end + 1:roots_at + 1]
+    rows = _WRITTEN_NODE.findall(body)
+    if len(rows) != body.count("\n"):  # a line that is no node line
+        return None
+    tail = text[roots_at + 1:].rstrip()
+    if not tail.endswith("}"):
+        return None
+    try:
+        members = json.loads("{" + text[2:head_end - 1] + "}")
+        members.update(json.loads("{" + tail[:-1] + "}"))
+    except json.JSONDecodeError:
+        return None
+    return members, rows
+
+
+def _read_rows(rows: list, var_at: dict, bdd, where: Location):
+    """:func:`_read_nodes` on :func:`_writer_layout`'s rows: ``edge(e)``, or None.
+
+    None at the first row out of the writer's numbering or with an edge to no
+    earlier node (what is wrong with it, :func:`_read_nodes` says).
+    """
+    level_var = {str(level): var for level, var in var_at.items()}
+    constants = {'"T"': 1, '"F"': -1}
+    numbered = [bdd.false, bdd.true]  # node n at index n, as in _read_nodes
+    ite = bdd.ite
+    for key, level, low, high in rows:
+        count = len(numbered)
+        low = constants.get(low) or int(low)
+        high = constants.get(high) or int(high)
+        if key != str(count) or level not in level_var or not (
+                0 < abs(low) < count and 0 < abs(high) < count):
+            return None
+        numbered.append(ite(level_var[level], numbered[high] if high > 0 else ~numbered[-high],
+                            numbered[low] if low > 0 else ~numbered[-low]))
+    return _numbered_edges(numbered, where)
+
+
+def _numbered_edges(numbered: list, where: Location) -> Callable:
+    """``edge(e)`` for the file's edges (the roots') over nodes kept by id in ``numbered``."""
+
+    def edge(e):
+        number = {"T": 1, "F": -1}.get(e, e) if type(e) is str else e
+        if type(number) is not int or not 0 < abs(number) < len(numbered):
+            raise SpecError(f"edge {e!r} names no earlier node", where)
+        return numbered[number] if number > 0 else ~numbered[-number]
+
+    return edge
 
 
 def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
@@ -233,13 +330,6 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
         return SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
                          "earlier node)", where)
 
-    def numbered_child(e, count: int):
-        if type(e) is str:
-            e = constants[e]
-        if type(e) is not int or not 0 < abs(e) < count:
-            raise ValueError
-        return numbered[e] if e > 0 else ~numbered[-e]
-
     for key, entry in entries:
         count = len(numbered)
         if key != str(count):
@@ -257,14 +347,7 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
         except (TypeError, ValueError, KeyError):
             raise bad() from None
     else:
-
-        def edge(e):
-            try:
-                return numbered_child(e, len(numbered))
-            except (TypeError, ValueError, KeyError):
-                raise SpecError(f"edge {e!r} names no earlier node", where) from None
-
-        return edge
+        return _numbered_edges(numbered, where)
     built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true, -1: bdd.false}
     built.update(enumerate(numbered[2:], start=2))
     rest = itertools.chain([(key, entry)], entries)  # from the first id out of the run
