@@ -629,10 +629,15 @@ def test_the_writers_layout_is_read_without_the_json_parser_and_checked(tmp_path
     path = tmp_path / "s.json"
     run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
     text = path.read_text()
-    members, rows = symbolic_verify._writer_layout(text)
+    members, lines = symbolic_verify._writer_layout(text)
     data = json.loads(text)
     assert members == {k: data[k] for k in ("gr1split", "level_of_var", "roots")}
-    assert [r[0] for r in rows] == [k for k in data if k not in members]
+    assert json.loads("{" + lines.rstrip(",\n") + "}") == {
+        k: v for k, v in data.items() if k not in members}
+    # A line that is no node line, between two that are: the parser decides (not JSON).
+    path.write_text(text.replace('\n"3": [', '\n"x"\n"3": [', 1))
+    code, _, err = run_cli("verify", str(GRID), str(path))
+    assert code == 2 and "not JSON" in err, err
     # The same file laid out otherwise (as json.dump writes it) is read by the parser.
     other = json.dumps(data, indent=1)
     assert symbolic_verify._writer_layout(other) is None

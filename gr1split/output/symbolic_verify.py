@@ -150,10 +150,10 @@ def load_controller(path: str, spec: Spec, bdd: str | None = None) -> Controller
         data = _parse_json(text, where)
         return _file_controller(data, spec, bdd, where,
                                 lambda var_at, manager: _read_nodes(data, var_at, manager, where))
-    members, rows = written
+    members, lines = written
 
     def read_nodes(var_at, manager):
-        edge = _read_rows(rows, var_at, manager, where)
+        edge = _read_rows(lines, var_at, manager, where)
         if edge is None:  # a row the writer would not write: the JSON reader decides
             edge = _read_nodes(_parse_json(text, where), var_at, manager, where)
         return edge
@@ -242,21 +242,14 @@ def _writer_layout(text: str):
     The writer's layout (:func:`gr1split.output.symbolic.write_symbolic`) is
     ``{``, a line of the other members but ``roots``, one line a node, the
     ``roots`` line and ``}``. Returns (the members but the nodes, the node
-    rows as (id, level, low, high) texts), or None for any other layout
-    (then the JSON parser reads the file). Reading the node lines with one
-    regular expression takes a third of the parser's time (40x40 gridworld:
-    0.34–0.48 s against 1.12–1.45 s), and checking each line's whole syntax
-    keeps the file JSON: anything that does not match goes to the parser.
+    lines' text), or None for any other layout; then the JSON parser reads
+    the file. :func:`_read_rows` reads the node lines.
     """
     if not text.startswith("{\n"):
         return None
     head_end = text.find("\n", 2)
     roots_at = text.rfind('\n"roots": ')
     if head_end < 0 or roots_at < head_end or not text[:head_end].endswith(","):
-        return None
-    body = text[head_end + 1:roots_at + 1]
-    rows = _WRITTEN_NODE.findall(body)
-    if len(rows) != body.count("\n"):  # a line that is no node line
         return None
     tail = text[roots_at + 1:].rstrip()
     if not tail.endswith("}"):
@@ -266,28 +259,37 @@ def _writer_layout(text: str):
         members.update(json.loads("{" + tail[:-1] + "}"))
     except json.JSONDecodeError:
         return None
-    return members, rows
+    return members, text[head_end + 1:roots_at + 1]
 
 
-def _read_rows(rows: list, var_at: dict, bdd, where: Location):
-    """:func:`_read_nodes` on :func:`_writer_layout`'s rows: ``edge(e)``, or None.
+def _read_rows(lines: str, var_at: dict, bdd, where: Location):
+    """:func:`_read_nodes` on :func:`_writer_layout`'s node lines: ``edge(e)``, or None.
 
-    None at the first row out of the writer's numbering or with an edge to no
-    earlier node (what is wrong with it, :func:`_read_nodes` says).
+    Each line must match :data:`_WRITTEN_NODE` whole (so the file is JSON),
+    one regular expression running over them all: a third of the JSON
+    parser's time (40x40 gridworld: 0.34–0.48 s against 1.12–1.45 s). None
+    at a line that does not match, or out of the writer's numbering, or
+    with an edge to no earlier node: the JSON reader then says what is
+    wrong, or reads what the writer would not have written.
     """
     level_var = {str(level): var for level, var in var_at.items()}
     constants = {'"T"': 1, '"F"': -1}
     numbered = [bdd.false, bdd.true]  # node n at index n, as in _read_nodes
     ite = bdd.ite
-    for key, level, low, high in rows:
+    end = 0  # where the last line read ends
+    for row in _WRITTEN_NODE.finditer(lines):
+        key, level, low, high = row.groups()
         count = len(numbered)
         low = constants.get(low) or int(low)
         high = constants.get(high) or int(high)
-        if key != str(count) or level not in level_var or not (
+        if row.start() != end or key != str(count) or level not in level_var or not (
                 0 < abs(low) < count and 0 < abs(high) < count):
             return None
         numbered.append(ite(level_var[level], numbered[high] if high > 0 else ~numbered[-high],
                             numbered[low] if low > 0 else ~numbered[-low]))
+        end = row.end() + 1  # past its newline
+    if end != len(lines):
+        return None
     return _numbered_edges(numbered, where)
 
 
