@@ -62,7 +62,6 @@ so a violation comes with a shortest run to it.
 
 from __future__ import annotations
 
-import itertools
 import json
 import re
 from collections.abc import Callable
@@ -274,7 +273,7 @@ def _read_rows(lines: str, var_at: dict, bdd, where: Location):
     """
     level_var = {str(level): var for level, var in var_at.items()}
     constants = {'"T"': 1, '"F"': -1}
-    numbered = [bdd.false, bdd.true]  # node n at index n, as in _read_nodes
+    numbered = [bdd.false, bdd.true]  # node n at index n; index 0 is never an edge
     ite = bdd.ite
     end = 0  # where the last line read ends
     for row in _WRITTEN_NODE.finditer(lines):
@@ -313,62 +312,36 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
     it for the node's complement. Complements are made where they are used:
     they are few (the 40x40 gridworld's 707,384 nodes have 42,751 in low
     edges and none in high edges; making both signs of every node took
-    3.5 s against 2.1 s).
-
-    gr1split's writer numbers its nodes 2, 3, ... in file order, so while
-    the ids run so they are kept in a list, indexed by id (the 40x40
-    gridworld's file, CPU seconds, five rounds alternating: median 1.77 s
-    against 2.15 s with a table keyed by id); dd's own files number nodes
-    by CUDD's pointers, and from the first id out of that run on, the nodes
-    go to a table keyed by id.
+    3.5 s against 2.1 s). Ids are any numbers from 2 (dd's own files number
+    nodes by CUDD's pointers); gr1split's own layout is read by
+    :func:`_read_rows` before this.
     """
     ite = bdd.ite
-    numbered = [bdd.false, bdd.true]  # node n at index n; index 0 is never an edge
-    constants = {"T": 1, "F": -1}
-    entries = ((key, entry) for key, entry in data.items() if key not in _NOT_NODES)
-    key = entry = None  # the node being read, for the message
+    built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true}
 
-    def bad() -> SpecError:
-        return SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
-                         "earlier node)", where)
+    def child(e):
+        if type(e) is not str and type(e) is not int:
+            raise TypeError
+        return built[e] if type(e) is str or e > 0 else ~built[-e]
 
-    for key, entry in entries:
-        count = len(numbered)
-        if key != str(count):
-            break  # not the writer's numbering: the table below takes the rest
+    for key, entry in data.items():
+        if key in _NOT_NODES:
+            continue
         try:
             level, low, high = entry
-            if type(low) is str:
-                low = constants[low]
-            if type(high) is str:
-                high = constants[high]
-            if not (0 < abs(low) < count and 0 < abs(high) < count):
-                raise ValueError
-            numbered.append(ite(var_at[level], numbered[high] if high > 0 else ~numbered[-high],
-                                numbered[low] if low > 0 else ~numbered[-low]))
-        except (TypeError, ValueError, KeyError):
-            raise bad() from None
-    else:
-        return _numbered_edges(numbered, where)
-    built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true, -1: bdd.false}
-    built.update(enumerate(numbered[2:], start=2))
-    rest = itertools.chain([(key, entry)], entries)  # from the first id out of the run
-    for key, entry in rest:
-        try:
-            level, low, high = entry
-            low = built[low] if low in built else ~built[-low]
-            high = built[high] if high in built else ~built[-high]
             number = int(key)
             if number < 2 or number in built or not key.isdigit():
                 raise ValueError
-            built[number] = ite(var_at[level], high, low)
+            built[number] = ite(var_at[level], child(high), child(low))
         except (TypeError, ValueError, KeyError):
-            raise bad() from None
+            raise SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
+                            "earlier node)", where) from None
 
     def edge(e):
-        _expect(isinstance(e, (int, str)) and (e in built or isinstance(e, int) and -e in built),
-                f"edge {e!r} names no earlier node", where)
-        return built[e] if e in built else ~built[-e]
+        try:
+            return child(e)
+        except (TypeError, KeyError):
+            raise SpecError(f"edge {e!r} names no earlier node", where) from None
 
     return edge
 
