@@ -198,6 +198,19 @@ def check_circuit_matches(spec, init, automaton, text: bytes, rng, runs: int = 4
             assert state == automaton.states[node]
 
 
+def searched(path, spec, init: str = "forall-exists"):
+    """The file's verdict with the search by memory value on, whatever the size (in-process).
+
+    Large strategies (``symbolic_verify.FAN_OUT_NODES``) are searched and
+    checked value by value in workers; here every one is, in this process.
+    It must give the rings' verdict and count, deciding alone or stepping aside.
+    """
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+        return verify_symbolic(load_controller(str(path), spec), init,
+                               fan_out=symbolic_verify._here)
+
+
 def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", seed=0,
                               public_loader=False):
     """Both forms of the symbolic strategy against the automaton; both verify."""
@@ -220,6 +233,9 @@ def symbolic_matches_explicit(spec, init, tmp_path, monkeypatch, method="auto", 
     # (and a reachable state): it is what makes the check fast, not skipped.
     has_memory = symbolic.strategy.memory_values >= 2 and verdict.reachable > 0
     assert verdict.by_memory == has_memory
+    # It steps aside, for one, on an entry no run reaches (a goal that only
+    # unreachable states arrive at).
+    assert searched(path, spec, init) == verdict
     for binary in (False, True):
         buffer = io.BytesIO()
         write_aiger(symbolic.circuit, buffer, binary)
@@ -356,6 +372,7 @@ def test_broken_strategies_agree_with_the_explicit_verifier(tmp_path_factory, ra
     with path.open("w") as stream:
         write_symbolic(strategy, stream)
     symbolic = verify_symbolic(load_controller(str(path), spec))
+    assert searched(path, spec) == symbolic
     try:
         explicit = verify(spec, json.loads(to_json(explicit_automaton(strategy))))
     except SpecError as exc:  # an output outside its domain: the file cannot even hold it
@@ -403,6 +420,7 @@ def test_a_memory_that_means_something_else_is_judged_without_the_certificate(me
         write_symbolic(strategy, stream)
     verdict = verify_symbolic(load_controller(str(path), spec))
     assert verdict.ok and not verdict.by_memory, verdict
+    assert searched(path, spec) == verdict
     # And a memory that never moves on is caught by the full check.
     strategy = broken(strategy, "freeze", 0)
     with path.open("w") as stream:

@@ -83,14 +83,66 @@ def forked(jobs: int, calls: list):
     return run
 
 
-def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkeypatch):
-    """One part per reachable memory value, largest first; the same verdict as in-process."""
+def both_ways(controller_of):
+    """The verdict through two forked workers, the same in-process, and the workers' batches."""
+    calls: list = []
+    verdict = symbolic_verify.verify_symbolic(controller_of(), fan_out=forked(2, calls))
+    return verdict, symbolic_verify.verify_symbolic(controller_of()), calls
+
+
+def by_value(values) -> list[str]:
+    """The batch of the search by memory value (symbolic_verify._correct_by_memory_values)."""
+    return [f"the states with memory {v}" for v in values]
+
+
+def test_a_correct_strategy_is_searched_and_checked_by_memory_value(tmp_path, monkeypatch):
+    """One task per memory value, each searching its states from its entries; the same
+    verdict and count as the rings in-process, and nothing else fanned out."""
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
-    calls: list = []
-    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
-                                              fan_out=forked(2, calls))
-    reference = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec))
+    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
+    assert verdict == reference and verdict.ok and verdict.by_memory
+    assert calls == [by_value(range(4))]
+
+
+def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypatch):
+    """An edge from an unreachable state that changes the memory makes its target an
+    entry of the next value; no live block enters it, so the search cannot tell R̂ = R,
+    and the rings and the certificate decide (the same verdict and count)."""
+    from dataclasses import replace
+
+    monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
+    controller = symbolic_verify.load_controller(str(path), spec)
+    game, bdd = controller.game, controller.game.bdd
+    loop = symbolic_verify._ClosedLoop(controller)
+    _, reached = loop.rings(controller.initial & game.env_init)
+    memory = controller.memory
+    cube = {v: symbolic_verify._value_cube(bdd, memory, v) for v in (0, 1)}
+    # A reachable state with memory 1 that no memory change enters, and an unreachable
+    # state with memory 0 from which the environment may move there.
+    kept = symbolic_verify._memory_kept(loop)
+    changed_into = bdd.let(loop.to_current, bdd.exist(loop.current, loop.moves & ~kept))
+    target = bdd.cube(bdd.pick(reached & cube[1] & ~changed_into, care_vars=loop.current))
+    into = bdd.let(loop.to_next, target)
+    may_move_there = bdd.exist(loop.next, game.env_trans & into)
+    source = bdd.pick(game.domain & cube[0] & ~reached & may_move_there, care_vars=loop.current)
+    edge = bdd.cube(source) & into
+    assert edge & loop.moves == bdd.false
+    verdict, reference, calls = both_ways(lambda: replace(controller, step=controller.step | edge))
+    assert verdict == reference and verdict.ok and verdict.by_memory
+    assert verdict.reachable == int(bdd.count(reached, nvars=len(loop.current)))
+    assert calls[0] == by_value(range(4)) and calls[1][0] == "inputs and safety"
+
+
+def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkeypatch):
+    """When the search by memory value steps aside (here: no entry state allowed), the
+    rings run here and the certificate fans out one part per reachable memory value,
+    largest first; the same verdict as in-process."""
+    monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "ENTRY_STATES", 0)
+    spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
+    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
     assert len(calls) == 1 and calls[0][0] == "inputs and safety"
     assert sorted(calls[0][1:]) == [f"memory value {v}" for v in range(4)]
@@ -103,11 +155,9 @@ def test_a_violation_found_in_a_worker_is_reported_as_in_process(tmp_path, monke
 
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "flip", 0))
-    calls: list = []
-    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
-                                              fan_out=forked(2, calls))
-    reference = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec))
-    assert calls and calls[0][0] == "inputs and safety"  # the certificate's plan held
+    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
+    # The search by memory value fails its checks; the certificate's plan holds.
+    assert calls[0] == by_value(range(4)) and calls[1][0] == "inputs and safety"
     assert verdict == reference and verdict.failed == "safety" and verdict.run
 
 

@@ -85,6 +85,11 @@ FanOut = Callable[[Callable, list, list], list]
 # took 2.8-3.0 s against 5.15 s on one core; 35x35 (610,461) gains too; at
 # 30x30 (215,758) they gained nothing.
 FAN_OUT_NODES = 300_000
+# The search by memory value (_correct_by_memory_values) takes a value's
+# entry states one by one: past this many for one value it leaves the loop
+# to the rings. (gr1split's decomposed strategies enter each value at one
+# state, its goal.)
+ENTRY_STATES = 16
 
 
 @dataclass
@@ -489,10 +494,25 @@ class _ClosedLoop:
         self.to_next = {**game.to_next, **{b: b + "'" for b in controller.bits}}
         self.to_current = {v: k for k, v in self.to_next.items()}
         self.moves = game.env_trans & controller.step
+        self._answered = self._breaking = None
 
-    def post(self, z):
-        """The (s', c') one move of the loop leads to from Z."""
-        after = self.game.manager.and_exists(z, self.moves, self.current)
+    def answered(self):
+        """∃y', c'. step: the (s, c, x') the controller answers (computed once)."""
+        if self._answered is None:
+            self._answered = self.bdd.exist(
+                self.game.sys_next + [b + "'" for b in self.controller.bits], self.controller.step)
+        return self._answered
+
+    def breaking(self):
+        """The loop's moves that break ρs (computed once)."""
+        if self._breaking is None:
+            self._breaking = self.moves & ~self.game.sys_trans
+        return self._breaking
+
+    def post(self, z, edges=None):
+        """The (s', c') one move of the loop (one of ``edges``, if given) leads to from Z."""
+        after = self.game.manager.and_exists(z, self.moves if edges is None else edges,
+                                             self.current)
         return self.bdd.let(self.to_current, after)
 
     def pre(self, edges, z):
@@ -558,6 +578,9 @@ def verify_symbolic(controller: Controller, init: str = "forall-exists",
     rings = [played]
     try:
         _initial(loop, played, init)
+        reachable = _correct_by_memory_values(loop, played, fan_out)
+        if reachable is not None:
+            return SymbolicVerdict(True, None, None, [], reachable, True)
         rings, reached = loop.rings(played)
         certified = _safety_and_liveness_by_memory(loop, reached, fan_out)
         if not certified:
@@ -668,10 +691,7 @@ def _safe(loop: _ClosedLoop, reached) -> bool:
 
 def _unanswered(loop: _ClosedLoop, reached):
     """The (s, c, x') of a reachable (s, c) and a legal input x' it does not answer."""
-    game = loop.game
-    answered = loop.bdd.exist(game.sys_next + [b + "'" for b in loop.controller.bits],
-                              loop.controller.step)
-    return reached & game.env_trans & ~answered
+    return reached & loop.game.env_trans & ~loop.answered()
 
 
 def _unsafe(loop: _ClosedLoop, reached):
@@ -682,7 +702,7 @@ def _unsafe(loop: _ClosedLoop, reached):
     gridworld, separate processes: 0.18–0.20 s against 0.65–0.91 s for the
     file, 0.59–0.62 s against 0.83–1.57 s for the circuit).
     """
-    return reached & (loop.moves & ~loop.game.sys_trans)
+    return reached & loop.breaking()
 
 
 def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
@@ -821,12 +841,11 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     memory_next = [m + "'" for m in memory]
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
                      if reached & _value_cube(bdd, memory, v) != bdd.false)
-    kept = game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'")) for m in memory)
+    kept = _memory_kept(loop)
     # The moves that change the memory first, then the reachable ones (40x40
     # gridworld: under 0.01 s against 0.7-1.1 s the other way round).
     changes = reached & (loop.moves & ~kept)
-    witnesses = [goal if game.uses_next(goal) else goal | game.prime(goal)
-                 for goal in game.sys_prog]
+    witnesses = _witnesses(game)
     unwitnessed = set(range(len(witnesses)))
     for value in range(count):
         leaving = changes & _value_cube(bdd, memory, value)
@@ -851,6 +870,123 @@ def _certificate_plan(loop: _ClosedLoop, reached):
         return _fair_states(loop, edges, reached_with[value]) == bdd.false
 
     return no_fair_stay, values, len(staying)
+
+
+def _memory_kept(loop: _ClosedLoop):
+    """m' = m on the controller's goal memory bits m."""
+    bdd = loop.bdd
+    return loop.game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'"))
+                             for m in loop.controller.memory)
+
+
+def _witnesses(game: SymbolicGame) -> list:
+    """Each ψj read on an edge: a transition formula as it is, a state formula at either end."""
+    return [goal if game.uses_next(goal) else goal | game.prime(goal) for goal in game.sys_prog]
+
+
+def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None) -> int | None:
+    """The reachable (s, c) pairs' number when the loop, searched value by value, is correct.
+
+    None when it cannot tell; then the caller searches the loop as one, in
+    rings, and checks it as before (a violation needs a shortest run
+    anyway). It runs only where the memory certificate would fan out: a
+    controller with a goal memory m, whose edges that keep m take
+    :data:`FAN_OUT_NODES` nodes, and a fan-out.
+
+    Every run enters each memory value v it visits either at its start
+    (the played states with m = v) or on an edge that changes m, at one of
+    the states E_v that such edges lead to, from any state. So, with
+    ``post_v`` the image under the edges that keep m = v, the sets
+
+        R̂_v = μS. (played ∧ m = v) ∨ E_v ∨ post_v(S)
+
+    hold every reachable pair, and each is searched alone, in its own task,
+    from its *blocks*: the played states with m = v, then each state of E_v
+    on its own (at most :data:`ENTRY_STATES` of them; a block's part is what
+    its closure adds to those before it, maybe nothing). A block is *live*
+    when it is a played one or an edge that changes m leads into it from a
+    live block's part; a live block's part is reachable. When every block
+    with a part is live, R̂ = ⋃ R̂_v is exactly the reachable set R (an entry
+    that only unreachable states lead to makes R̂ larger: then this cannot
+    tell), and the checks split by value: inputs and safety hold state by
+    state; the certificate's advance and witness conditions
+    (``_certificate_plan``) are conditions on each value's leaving edges, and
+    its fixpoint is one per value already. Each task answers whether its
+    checks hold, its count, the blocks each of its parts enters, and the
+    guarantees its leaving edges witness; the count is returned only when
+    every task's checks hold, every block with a part is live and every
+    guarantee is witnessed.
+    """
+    game, bdd = loop.game, loop.bdd
+    memory = loop.controller.memory
+    if not memory or fan_out is None:
+        return None
+    false = bdd.false
+    kept = _memory_kept(loop)
+    staying = loop.moves & kept
+    if len(staying) < FAN_OUT_NODES:
+        return None
+    changing = loop.moves & ~kept
+    entered = bdd.let(loop.to_current, bdd.exist(loop.current, changing))
+    cubes = [_value_cube(bdd, memory, v) for v in range(1 << len(memory))]
+    blocks: list[tuple[int, object]] = []  # (memory value, states), the played ones first
+    for v, cube in enumerate(cubes):
+        if played & cube != false:
+            blocks.append((v, played & cube))
+    initial_blocks = len(blocks)
+    for v, cube in enumerate(cubes):
+        states = entered & cube
+        if bdd.count(states, nvars=len(loop.current)) > ENTRY_STATES:
+            return None
+        blocks += [(v, bdd.cube(a)) for a in bdd.pick_iter(states, care_vars=loop.current)]
+    if not blocks:
+        return None
+    count = 1 + max(v for v, _ in blocks)
+    values = sorted({v for v, _ in blocks})
+    memory_next = [m + "'" for m in memory]
+    witnesses = _witnesses(game)
+    _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
+    loop.answered(), loop.breaking()  # computed once, before any fork
+
+    def task(value: int):
+        """(checks hold, |R̂_v|, the blocks each part of v enters, the ψj witnessed)."""
+        edges = staying & cubes[value]
+        reached = false
+        entering = {}
+        for k, (v, states) in enumerate(blocks):
+            if v != value:
+                continue
+            part = frontier = states & ~reached
+            if part == false:  # inside the parts before it: it adds nothing
+                continue
+            while frontier != false:
+                reached |= frontier
+                frontier = loop.post(frontier, edges) & ~reached
+                part |= frontier
+            arrivals = loop.post(part, changing)
+            entering[k] = [j for j, (_, entry) in enumerate(blocks)
+                           if j >= initial_blocks and arrivals & entry != false]
+        leaving = reached & changing
+        holds = (_safe(loop, reached)
+                 and leaving & ~_value_cube(bdd, memory_next, (value + 1) % count) == false
+                 and _fair_states(loop, game.manager.restrict(edges, reached), reached) == false)
+        witnessed = {j for j, w in enumerate(witnesses) if leaving & ~w == false}
+        return holds, int(bdd.count(reached, nvars=len(loop.current))), entering, witnessed
+
+    answers = fan_out(task, values, [f"the states with memory {v}" for v in values])
+    if not all(holds for holds, _, _, _ in answers):
+        return None
+    # Per block with a part of its own, the blocks its part enters.
+    entering = {k: into for _, _, by_block, _ in answers for k, into in by_block.items()}
+    live, news = set(range(initial_blocks)), list(range(initial_blocks))
+    while news:
+        news = [j for k in news for j in entering.get(k, ()) if j not in live]
+        live.update(news)
+    witnessed = set().union(*(w for _, _, _, w in answers))
+    if not live.issuperset(entering) or (len(values) == count
+                                         and len(witnessed) < len(witnesses)):
+        return None
+    return sum(n for _, n, _, _ in answers)
 
 
 def _here(task: Callable, items: list, names: list) -> list:
