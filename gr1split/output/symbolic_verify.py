@@ -891,7 +891,11 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     rings, and checks it as before (a violation needs a shortest run
     anyway). It runs only where the memory certificate would fan out: a
     controller with a goal memory m, whose edges that keep m take
-    :data:`FAN_OUT_NODES` nodes, and a fan-out.
+    :data:`FAN_OUT_NODES` nodes, and a fan-out; and not for a circuit,
+    whose functions are free where the strategy has no move (gr1split's own
+    are restricted to its domain), so that memory changes from unreachable
+    states enter values anywhere (the 40x40 controller: a million entry
+    states for six of its ten values).
 
     Every run enters each memory value v it visits either at its start
     (the played states with m = v) or on an edge that changes m, at one of
@@ -919,7 +923,7 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     """
     game, bdd = loop.game, loop.bdd
     memory = loop.controller.memory
-    if not memory or fan_out is None:
+    if not memory or fan_out is None or loop.controller.chooses_output:
         return None
     false = bdd.false
     kept = _memory_kept(loop)
