@@ -201,11 +201,12 @@ def check_circuit_matches(spec, init, automaton, text: bytes, rng, runs: int = 4
 def searched(path, spec, init: str = "forall-exists"):
     """The file's verdict with the search by memory value on, whatever the size (in-process).
 
-    Large strategies (``symbolic_verify.FAN_OUT_NODES``) are searched and
+    Large strategies (``symbolic_verify.BY_VALUE_NODES``) are searched and
     checked value by value in workers; here every one is, in this process.
     It must give the rings' verdict and count, deciding alone or stepping aside.
     """
     with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
         patch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
         return verify_symbolic(load_controller(str(path), spec), init,
                                fan_out=symbolic_verify._here)

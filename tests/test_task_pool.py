@@ -99,6 +99,7 @@ def test_a_correct_strategy_is_searched_and_checked_by_memory_value(tmp_path, mo
     """One task per memory value, each searching its states from its entries; the same
     verdict and count as the rings in-process, and nothing else fanned out."""
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
     verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
@@ -112,6 +113,7 @@ def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypa
     from dataclasses import replace
 
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
     controller = symbolic_verify.load_controller(str(path), spec)
     game, bdd = controller.game, controller.game.bdd
@@ -140,6 +142,7 @@ def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkey
     rings run here and the certificate fans out one part per reachable memory value,
     largest first; the same verdict as in-process."""
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     monkeypatch.setattr(symbolic_verify, "ENTRY_STATES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
     verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
@@ -154,6 +157,7 @@ def test_a_violation_found_in_a_worker_is_reported_as_in_process(tmp_path, monke
     from tests.test_symbolic import broken
 
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "flip", 0))
     verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
     # The search by memory value fails its checks; the certificate's plan holds.
@@ -166,6 +170,7 @@ def test_a_fair_stay_found_in_a_worker_leaves_the_verdict_to_the_full_check(tmp_
     from tests.test_symbolic import broken
 
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
+    monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "freeze", 0))
     calls: list = []
     verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),

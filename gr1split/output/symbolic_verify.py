@@ -85,10 +85,17 @@ FanOut = Callable[[Callable, list, list], list]
 # took 2.8-3.0 s against 5.15 s on one core; 35x35 (610,461) gains too; at
 # 30x30 (215,758) they gained nothing.
 FAN_OUT_NODES = 300_000
-# The search by memory value (_correct_by_memory_values) takes a value's
-# entry states one by one: past this many for one value it leaves the loop
-# to the rings. (gr1split's decomposed strategies enter each value at one
-# state, its goal.)
+# The search by memory value (_correct_by_memory_values) runs from this many
+# BDD nodes of edges that keep the memory, on as many workers as the fan-out
+# has: the whole check in-process, after loading, two workers against the
+# rings and the certificate, medians of three: 24x24 (111,192 nodes) 1.12 s
+# against 1.57 s, 30x30 (215,941) 1.31 s against 1.79 s; per-cell 20x20
+# (73,391) 0.78 s against 0.69 s and 20x20 (44,036) 0.63 s against 0.64 s,
+# where starting the workers costs what they save.
+BY_VALUE_NODES = 100_000
+# It takes a value's entry states one by one: past this many for one value
+# it leaves the loop to the rings. (gr1split's decomposed strategies enter
+# each value at one state, its goal.)
 ENTRY_STATES = 16
 
 
@@ -889,9 +896,9 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
 
     None when it cannot tell; then the caller searches the loop as one, in
     rings, and checks it as before (a violation needs a shortest run
-    anyway). It runs only where the memory certificate would fan out: a
-    controller with a goal memory m, whose edges that keep m take
-    :data:`FAN_OUT_NODES` nodes, and a fan-out; and not for a circuit,
+    anyway). It runs only on a controller with a goal memory m whose edges
+    that keep m take :data:`BY_VALUE_NODES` nodes, given a fan-out; and not
+    for a circuit,
     whose functions are free where the strategy has no move (gr1split's own
     are restricted to its domain), so that memory changes from unreachable
     states enter values anywhere (the 40x40 controller: a million entry
@@ -928,7 +935,7 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     false = bdd.false
     kept = _memory_kept(loop)
     staying = loop.moves & kept
-    if len(staying) < FAN_OUT_NODES:
+    if len(staying) < BY_VALUE_NODES:
         return None
     changing = loop.moves & ~kept
     entered = bdd.let(loop.to_current, bdd.exist(loop.current, changing))
