@@ -91,7 +91,8 @@ def both_ways(controller_of):
 
 
 def by_value(values) -> list[str]:
-    """The batch of the search by memory value (symbolic_verify._correct_by_memory_values)."""
+    """The batch of the search by memory value (symbolic_verify._correct_by_memory_values),
+    in value order (it comes longest first: sort it to compare)."""
     return [f"the states with memory {v}" for v in values]
 
 
@@ -103,7 +104,8 @@ def test_a_correct_strategy_is_searched_and_checked_by_memory_value(tmp_path, mo
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
     verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
-    assert calls == [by_value(range(4))]
+    assert len(calls) == 1 and sorted(calls[0]) == by_value(range(4))
+    assert calls[0][0] == "the states with memory 0"  # where the initial states are
 
 
 def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypatch):
@@ -134,7 +136,7 @@ def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypa
     verdict, reference, calls = both_ways(lambda: replace(controller, step=controller.step | edge))
     assert verdict == reference and verdict.ok and verdict.by_memory
     assert verdict.reachable == int(bdd.count(reached, nvars=len(loop.current)))
-    assert calls[0] == by_value(range(4)) and calls[1][0] == "inputs and safety"
+    assert sorted(calls[0]) == by_value(range(4)) and calls[1][0] == "inputs and safety"
 
 
 def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkeypatch):
@@ -161,7 +163,7 @@ def test_a_violation_found_in_a_worker_is_reported_as_in_process(tmp_path, monke
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "flip", 0))
     verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
     # The search by memory value fails its checks; the certificate's plan holds.
-    assert calls[0] == by_value(range(4)) and calls[1][0] == "inputs and safety"
+    assert sorted(calls[0]) == by_value(range(4)) and calls[1][0] == "inputs and safety"
     assert verdict == reference and verdict.failed == "safety" and verdict.run
 
 
