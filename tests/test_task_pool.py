@@ -125,8 +125,7 @@ def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypa
     cube = {v: symbolic_verify._value_cube(bdd, memory, v) for v in (0, 1)}
     # A reachable state with memory 1 that no memory change enters, and an unreachable
     # state with memory 0 from which the environment may move there.
-    kept = symbolic_verify._memory_kept(loop)
-    changed_into = bdd.let(loop.to_current, bdd.exist(loop.current, loop.moves & ~kept))
+    changed_into = bdd.let(loop.to_current, bdd.exist(loop.current, loop.changing))
     target = bdd.cube(bdd.pick(reached & cube[1] & ~changed_into, care_vars=loop.current))
     into = bdd.let(loop.to_next, target)
     may_move_there = bdd.exist(loop.next, game.env_trans & into)

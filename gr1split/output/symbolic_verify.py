@@ -501,20 +501,17 @@ class _ClosedLoop:
         self.to_next = {**game.to_next, **{b: b + "'" for b in controller.bits}}
         self.to_current = {v: k for k, v in self.to_next.items()}
         self.moves = game.env_trans & controller.step
-        self._answered = self._breaking = None
-
-    def answered(self):
-        """∃y', c'. step: the (s, c, x') the controller answers (computed once)."""
-        if self._answered is None:
-            self._answered = self.bdd.exist(
-                self.game.sys_next + [b + "'" for b in self.controller.bits], self.controller.step)
-        return self._answered
-
-    def breaking(self):
-        """The loop's moves that break ρs (computed once)."""
-        if self._breaking is None:
-            self._breaking = self.moves & ~self.game.sys_trans
-        return self._breaking
+        # ∃y', c'. step: the (s, c, x') the controller answers; the moves that break ρs.
+        self.answered = self.bdd.exist(game.sys_next + [b + "'" for b in controller.bits],
+                                       controller.step)
+        self.breaking = self.moves & ~game.sys_trans
+        # With a goal memory m: the moves that keep it (m' = m) and those that change it.
+        self.staying = self.changing = None
+        if controller.memory:
+            bdd = self.bdd
+            kept = game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'"))
+                                for m in controller.memory)
+            self.staying, self.changing = self.moves & kept, self.moves & ~kept
 
     def post(self, z, edges=None):
         """The (s', c') one move of the loop (one of ``edges``, if given) leads to from Z."""
@@ -541,12 +538,11 @@ class _ClosedLoop:
         spec = self.game.spec
         parts = []
         for name, v in spec.variables.items():
-            number = sum(1 << i for i, b in enumerate(self.game.bits[name]) if assignment[b])
+            number = _number(self.game.bits[name], assignment)
             parts.append(f"{name}={'true' if number else 'false'}" if v.is_bool
                          else f"{name}={v.lo + number}")
         for name, bits in self.controller.shown:
-            number = sum(1 << i for i, b in enumerate(bits) if assignment[b])
-            parts.append(f"{name}={number}")
+            parts.append(f"{name}={_number(bits, assignment)}")
         return ", ".join(parts)
 
     def run_to(self, rings: list, bad) -> list[str]:
@@ -698,7 +694,7 @@ def _safe(loop: _ClosedLoop, reached) -> bool:
 
 def _unanswered(loop: _ClosedLoop, reached):
     """The (s, c, x') of a reachable (s, c) and a legal input x' it does not answer."""
-    return reached & loop.game.env_trans & ~loop.answered()
+    return reached & loop.game.env_trans & ~loop.answered
 
 
 def _unsafe(loop: _ClosedLoop, reached):
@@ -709,7 +705,7 @@ def _unsafe(loop: _ClosedLoop, reached):
     gridworld, separate processes: 0.18–0.20 s against 0.65–0.91 s for the
     file, 0.59–0.62 s against 0.83–1.57 s for the circuit).
     """
-    return reached & loop.breaking()
+    return reached & loop.breaking
 
 
 def _index_bits(manager, prefix: str, count: int) -> tuple[list[str], list]:
@@ -772,7 +768,7 @@ def _liveness(loop: _ClosedLoop, reached) -> None:
     z = _fair_states(loop, missing_goal, reached & reduce(lambda a, b: a | b, j_cubes, false))
     if z != false:
         example = bdd.pick(z, care_vars=j_bits)
-        j = sum(1 << k for k, name in enumerate(j_bits) if example[name])
+        j = _number(j_bits, example)
         formula = game.spec.sys_prog[j].text if game.spec.sys_prog else "TRUE"
         raise _Violation(
             "liveness",
@@ -848,10 +844,9 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     memory_next = [m + "'" for m in memory]
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
                      if reached & _value_cube(bdd, memory, v) != bdd.false)
-    kept = _memory_kept(loop)
     # The moves that change the memory first, then the reachable ones (40x40
     # gridworld: under 0.01 s against 0.7-1.1 s the other way round).
-    changes = reached & (loop.moves & ~kept)
+    changes = reached & loop.changing
     witnesses = _witnesses(game)
     unwitnessed = set(range(len(witnesses)))
     for value in range(count):
@@ -861,7 +856,7 @@ def _certificate_plan(loop: _ClosedLoop, reached):
         unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
     if unwitnessed:
         return None
-    staying = loop.moves & kept
+    staying = loop.staying
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
     cubes = [_value_cube(bdd, memory, value) for value in range(count)]
     reached_with = [reached & cube for cube in cubes]  # per value, its reachable states
@@ -877,13 +872,6 @@ def _certificate_plan(loop: _ClosedLoop, reached):
         return _fair_states(loop, edges, reached_with[value]) == bdd.false
 
     return no_fair_stay, values, len(staying)
-
-
-def _memory_kept(loop: _ClosedLoop):
-    """m' = m on the controller's goal memory bits m."""
-    bdd = loop.bdd
-    return loop.game.conjoin(bdd.apply("equiv", bdd.var(m), bdd.var(m + "'"))
-                             for m in loop.controller.memory)
 
 
 def _witnesses(game: SymbolicGame) -> list:
@@ -933,11 +921,9 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     if not memory or fan_out is None or loop.controller.chooses_output:
         return None
     false = bdd.false
-    kept = _memory_kept(loop)
-    staying = loop.moves & kept
+    staying, changing = loop.staying, loop.changing
     if len(staying) < BY_VALUE_NODES:
         return None
-    changing = loop.moves & ~kept
     entered = bdd.let(loop.to_current, bdd.exist(loop.current, changing))
     cubes = [_value_cube(bdd, memory, v) for v in range(1 << len(memory))]
     blocks: list[tuple[int, object]] = []  # (memory value, states), the played ones first
@@ -960,7 +946,6 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     memory_next = [m + "'" for m in memory]
     witnesses = _witnesses(game)
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
-    loop.answered(), loop.breaking()  # computed once, before any fork
 
     def task(value: int):
         """(checks hold, |R̂_v|, the blocks each part of v enters, the ψj witnessed)."""
@@ -1017,8 +1002,7 @@ def _longest_first(loop: _ClosedLoop, played: set[int], values: set[int],
     game = loop.game
 
     def system_values(a: dict) -> list[int]:
-        return [sum(1 << i for i, b in enumerate(game.bits[name]) if a[b])
-                for name in game.spec.sys_vars]
+        return [_number(game.bits[name], a) for name in game.spec.sys_vars]
 
     def walk(v: int) -> int:
         ends = [system_values(a) for a in entry_points.get((v + 1) % count, [])]
@@ -1026,6 +1010,11 @@ def _longest_first(loop: _ClosedLoop, played: set[int], values: set[int],
                     for a in entry_points.get(v, []) for end in ends), default=0)
 
     return sorted(values, key=lambda v: (v not in played, -walk(v), v))
+
+
+def _number(bits: list[str], assignment: dict) -> int:
+    """The number that ``bits`` (least significant first) spell in ``assignment``."""
+    return sum(1 << i for i, b in enumerate(bits) if assignment[b])
 
 
 def _here(task: Callable, items: list, names: list) -> list:
