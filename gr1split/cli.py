@@ -665,7 +665,7 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
       gr1split verify --counter spec.yaml counter.json
     """
     from gr1split.lang import loader
-    from gr1split.output import symbolic_verify
+    from gr1split.output.controller_file import is_symbolic_strategy
 
     report = Reporter(quiet, False)
     parsed = loader.load_spec(spec, spec_format)
@@ -675,7 +675,7 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
         data = verifier.load_counter(strategy, parsed)
         verdict = verifier.verify_counter(parsed, data, init=init, source=strategy)
         what = "counter-strategy"
-    elif symbolic_verify.is_symbolic_strategy(strategy):
+    elif is_symbolic_strategy(strategy):
         sys.exit(_verify_symbolically(parsed, spec, strategy, init, bdd, jobs, report))
     else:
         from gr1split.output import verify as verifier
@@ -695,8 +695,9 @@ def _verify_symbolically(parsed, spec: str, strategy: str, init: str, bdd: str |
                          jobs: int | None, report: Reporter) -> int:
     """The symbolic check of ``verify``, printed; its exit status."""
     from gr1split.output import symbolic_verify
+    from gr1split.output.controller_file import load_controller
 
-    controller = symbolic_verify.load_controller(strategy, parsed, bdd)
+    controller = load_controller(strategy, parsed, bdd)
     for note in controller.notes:
         report.info(f"note: {note}")
     verdict = symbolic_verify.verify_symbolic(controller, init, _verifier_fan_out(jobs))

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 import gr1split
 from gr1split.errors import SpecError
 from gr1split.game.strategy import least_output
-from gr1split.output import symbolic_verify
+from gr1split.output import controller_file, symbolic_verify
 from gr1split.output.aiger_format import (
     AigerError,
     AndInverterGraph,
@@ -34,12 +34,9 @@ from gr1split.output.aiger_format import (
     write_aiger,
 )
 from gr1split.output.automaton import Automaton
+from gr1split.output.controller_file import load_controller
 from gr1split.output.symbolic import write_symbolic
-from gr1split.output.symbolic_verify import (
-    _without_copies,
-    load_controller,
-    verify_symbolic,
-)
+from gr1split.output.symbolic_verify import _without_copies, verify_symbolic
 from gr1split.output.verify import verify
 from gr1split.output.writers import to_json
 from gr1split.solve import synthesize, synthesize_symbolic
@@ -648,7 +645,7 @@ def test_the_writers_layout_is_read_without_the_json_parser_and_checked(tmp_path
     path = tmp_path / "s.json"
     run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path), "--format", "bdd")
     text = path.read_text()
-    members, lines = symbolic_verify._writer_layout(text)
+    members, lines = controller_file._writer_layout(text)
     data = json.loads(text)
     assert members == {k: data[k] for k in ("gr1split", "level_of_var", "roots")}
     assert json.loads("{" + lines.rstrip(",\n") + "}") == {
@@ -659,7 +656,7 @@ def test_the_writers_layout_is_read_without_the_json_parser_and_checked(tmp_path
     assert code == 2 and "not JSON" in err, err
     # The same file laid out otherwise (as json.dump writes it) is read by the parser.
     other = json.dumps(data, indent=1)
-    assert symbolic_verify._writer_layout(other) is None
+    assert controller_file._writer_layout(other) is None
     path.write_text(other)
     assert run_cli("verify", str(GRID), str(path))[:2] == (0, "ok\n")
     # Not JSON, in the writer's layout but for the comma that ends the members' line.

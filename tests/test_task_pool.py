@@ -10,6 +10,7 @@ import pytest
 import gr1split
 from gr1split.cli import _verifier_fan_out
 from gr1split.output import symbolic_verify
+from gr1split.output.controller_file import load_controller
 from gr1split.output.symbolic import write_symbolic
 from gr1split.run.supervise import GameFailed, WorkerLost
 from gr1split.run.tasks import TaskPool
@@ -102,7 +103,7 @@ def test_a_correct_strategy_is_searched_and_checked_by_memory_value(tmp_path, mo
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
     monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
-    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
+    verdict, reference, calls = both_ways(lambda: load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
     assert len(calls) == 1 and sorted(calls[0]) == by_value(range(4))
     assert calls[0][0] == "the states with memory 0"  # where the initial states are
@@ -117,7 +118,7 @@ def test_an_entry_no_run_reaches_leaves_the_loop_to_the_rings(tmp_path, monkeypa
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
     monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
-    controller = symbolic_verify.load_controller(str(path), spec)
+    controller = load_controller(str(path), spec)
     game, bdd = controller.game, controller.game.bdd
     loop = symbolic_verify._ClosedLoop(controller)
     _, reached = loop.rings(controller.initial & game.env_init)
@@ -146,7 +147,7 @@ def test_the_certificate_fans_out_its_fixpoints_by_memory_value(tmp_path, monkey
     monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     monkeypatch.setattr(symbolic_verify, "ENTRY_STATES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml")
-    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
+    verdict, reference, calls = both_ways(lambda: load_controller(str(path), spec))
     assert verdict == reference and verdict.ok and verdict.by_memory
     assert len(calls) == 1 and calls[0][0] == "inputs and safety"
     assert sorted(calls[0][1:]) == [f"memory value {v}" for v in range(4)]
@@ -160,7 +161,7 @@ def test_a_violation_found_in_a_worker_is_reported_as_in_process(tmp_path, monke
     monkeypatch.setattr(symbolic_verify, "FAN_OUT_NODES", 0)
     monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "flip", 0))
-    verdict, reference, calls = both_ways(lambda: symbolic_verify.load_controller(str(path), spec))
+    verdict, reference, calls = both_ways(lambda: load_controller(str(path), spec))
     # The search by memory value fails its checks; the certificate's plan holds.
     assert sorted(calls[0]) == by_value(range(4)) and calls[1][0] == "inputs and safety"
     assert verdict == reference and verdict.failed == "safety" and verdict.run
@@ -174,7 +175,7 @@ def test_a_fair_stay_found_in_a_worker_leaves_the_verdict_to_the_full_check(tmp_
     monkeypatch.setattr(symbolic_verify, "BY_VALUE_NODES", 0)
     spec, path = strategy_file(tmp_path, "grid_8x8_n4.yaml", lambda s: broken(s, "freeze", 0))
     calls: list = []
-    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+    verdict = symbolic_verify.verify_symbolic(load_controller(str(path), spec),
                                               fan_out=forked(2, calls))
     assert calls  # the certificate got as far as its fixpoints, and one was not empty
     assert not verdict.ok and verdict.failed == "liveness" and verdict.run
@@ -184,7 +185,7 @@ def test_a_fair_stay_found_in_a_worker_leaves_the_verdict_to_the_full_check(tmp_
 def test_small_strategies_stay_in_process(tmp_path):
     spec, path = strategy_file(tmp_path, "grid_5x5_n2.yaml")
     calls: list = []
-    verdict = symbolic_verify.verify_symbolic(symbolic_verify.load_controller(str(path), spec),
+    verdict = symbolic_verify.verify_symbolic(load_controller(str(path), spec),
                                               fan_out=forked(2, calls))
     assert verdict.ok and verdict.by_memory and calls == []
 

@@ -7,7 +7,8 @@ reading a strategy file (``strategy_file``), evaluating formulas on explicit
 states (``predicates``), strongly connected parts and fair cycles (``graph``)
 and the checks themselves (``verify``). The strategy never enumerated: as
 BDD relations in dd's JSON format (``symbolic``), as an AIGER controller
-(``circuit``, ``aiger_format``), and their symbolic check (``symbolic_verify``,
-which shares no code with the fixpoints either). It may import :mod:`gr1split.game`,
+(``circuit``, ``aiger_format``), and their symbolic check (``controller_file``
+reads either form, ``symbolic_verify`` checks it; no code shared with the
+fixpoints either). It may import :mod:`gr1split.game`,
 :mod:`gr1split.lang` and the base modules; never :mod:`gr1split.run`.
 """
