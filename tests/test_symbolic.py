@@ -596,6 +596,7 @@ def test_verify_rejects_a_bad_node(tmp_path, run_cli, line, named):
     path.write_text("\n".join(lines) + "\n")
     code, out, err = run_cli("verify", str(GRID), str(path))
     assert code == 2 and f"bad node {named}" in err and "Traceback" not in err, err
+    assert f"{path}:{first + 1}:1: " in err and f"\n    {line}" in err, err  # its line, shown
 
 
 def _renumbered(text: str, start: int) -> str:
@@ -650,10 +651,13 @@ def test_the_writers_layout_is_read_without_the_json_parser_and_checked(tmp_path
     assert members == {k: data[k] for k in ("gr1split", "level_of_var", "roots")}
     assert json.loads("{" + lines.rstrip(",\n") + "}") == {
         k: v for k, v in data.items() if k not in members}
-    # A line that is no node line, between two that are: the parser decides (not JSON).
-    path.write_text(text.replace('\n"3": [', '\n"x"\n"3": [', 1))
+    # A line that is no node line, between two that are: the parser decides (not JSON),
+    # and names where it stopped, the next line, which wants a ':' after "x".
+    broken = text.replace('\n"3": [', '\n"x"\n"3": [', 1)
+    path.write_text(broken)
     code, _, err = run_cli("verify", str(GRID), str(path))
-    assert code == 2 and "not JSON" in err, err
+    number = broken.splitlines().index('"x"') + 2
+    assert code == 2 and "Expecting ':'" in err and f"{path}:{number}:1: " in err, err
     # The same file laid out otherwise (as json.dump writes it) is read by the parser.
     other = json.dumps(data, indent=1)
     assert controller_file._writer_layout(other) is None
@@ -741,6 +745,31 @@ def test_verify_reads_ascii_gates_in_any_order(tmp_path, run_cli):
     path.write_text("\n".join([*lines[:first], *gates, *lines[first + int(a):]]) + "\n")
     code, out, err = run_cli("verify", str(GRID), str(path))
     assert code == 2 and "Traceback" not in err, err
+
+
+def test_verify_names_the_line_of_a_bad_circuit_line_or_byte(tmp_path, run_cli):
+    """An ASCII circuit's line that does not read is named by its number and shown;
+    a symbolic strategy that is not UTF-8, by the line and column of the byte."""
+    path = tmp_path / "c.aag"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(path))
+    lines = path.read_text().splitlines()
+    for number, bad, said in [(2, "x y", "bad input line"), (1, "aag 1 2", "AIGER header"),
+                              (lines.index("c") + 1, "q7 junk", "bad symbol line")]:
+        changed = list(lines)
+        changed[number - 1] = bad
+        if said == "bad symbol line":  # before the comments, one symbol line more
+            changed.insert(number - 1, bad)
+        path.write_text("\n".join(changed) + "\n")
+        code, out, err = run_cli("verify", str(GRID), str(path))
+        assert code == 2 and said in err and "Traceback" not in err, err
+        assert f"{path}:{number}:1: " in err and f"\n    {bad}" in err, err
+    strategy = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(strategy), "--format", "bdd")
+    text = strategy.read_bytes()
+    at = text.index(b'\n"3": [') + 3  # line 4 (after "{", the members and node 2), column 3
+    strategy.write_bytes(text[:at] + b"\xff" + text[at + 1:])
+    code, out, err = run_cli("verify", str(GRID), str(strategy))
+    assert code == 2 and "not UTF-8" in err and f"{strategy}:4:3: " in err, err
 
 
 def test_verify_of_a_truncated_circuit_exits_2(tmp_path, run_cli):

@@ -155,7 +155,16 @@ def _write_binary_ands(ands: list[tuple[int, int]], first_lhs: int, stream: IO[b
 
 
 class AigerError(ValueError):
-    """A file that is not a well-formed AIGER circuit (the message says where)."""
+    """A file that is not a well-formed AIGER circuit (the message says where).
+
+    ``line`` and ``text``: the line (from 1) and its text, for a line that
+    does not read (a header, input, latch, output, ASCII gate or symbol
+    line); None for the binary gates and for what the whole file decides.
+    """
+
+    def __init__(self, message: str, line: int | None = None, text: str | None = None):
+        super().__init__(message)
+        self.line, self.text = line, text
 
 
 @dataclass
@@ -175,14 +184,16 @@ class Circuit:
 def read_aiger(data: bytes) -> Circuit:
     """Parse an ``aag`` or ``aig`` file (the whole file's bytes)."""
     position = 0
+    lines_read = 0
 
     def line() -> str:
-        nonlocal position
+        nonlocal position, lines_read
         end = data.find(b"\n", position)
         if end < 0:
-            raise AigerError(f"unexpected end of file at byte {position}")
+            raise AigerError(f"unexpected end of file at byte {position}", lines_read + 1)
         text = data[position:end].decode("ascii", errors="replace")
         position = end + 1
+        lines_read += 1
         return text
 
     def numbers(text: str, count: tuple[int, ...], what: str) -> list[int]:
@@ -191,12 +202,13 @@ def read_aiger(data: bytes) -> Circuit:
         except ValueError:
             values = []
         if len(values) not in count or any(v < 0 for v in values):
-            raise AigerError(f"bad {what} line: {text!r}")
+            raise AigerError(f"bad {what} line: {text!r}", lines_read, text)
         return values
 
-    head = line().split()
+    first = line()
+    head = first.split()
     if len(head) != 6 or head[0] not in ("aag", "aig") or not all(t.isdigit() for t in head[1:]):
-        raise AigerError("the first line is not an AIGER header 'aag|aig M I L O A'")
+        raise AigerError("the first line is not an AIGER header 'aag|aig M I L O A'", 1, first)
     binary = head[0] == "aig"
     m, n_in, n_latch, n_out, n_and = map(int, head[1:])
     if binary:
@@ -210,7 +222,8 @@ def read_aiger(data: bytes) -> Circuit:
             values = [2 * (n_in + k + 1), *values]
         reset = values[2] if len(values) == 3 else 0
         if reset not in (0, 1):
-            raise AigerError(f"latch {k} has a reset value other than 0 or 1 ({reset})")
+            raise AigerError(f"latch {k} has a reset value other than 0 or 1 ({reset})",
+                             lines_read)
         latches.append((values[0], values[1], reset))
     outputs = [numbers(line(), (1,), "output")[0] for _ in range(n_out)]
     if binary:
@@ -229,7 +242,9 @@ def read_aiger(data: bytes) -> Circuit:
         kind, _, name = text.partition(" ")
         table = names.get(kind[:1])
         if table is None or not kind[1:].isdigit() or int(kind[1:]) >= len(table):
-            raise AigerError(f"bad symbol line: {text!r}")
+            # (After binary gates a line number would count bytes of theirs.)
+            raise AigerError(f"bad symbol line: {text!r}",
+                             None if binary else lines_read + 1 + k, text)
         table[int(kind[1:])] = name
     circuit = Circuit(inputs, latches, outputs, ands, names["i"], names["l"], names["o"],
                       comments)

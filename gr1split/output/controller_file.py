@@ -79,22 +79,27 @@ def load_controller(path: str, spec: Spec, bdd: str | None = None) -> Controller
         try:
             return _circuit_controller(raw, spec, bdd, where)
         except AigerError as exc:
-            raise SpecError(f"AIGER: {exc}", where) from None
+            at = where if exc.line is None else Location(path, exc.line, 1)
+            raise SpecError(f"AIGER: {exc}", at, exc.text) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise SpecError(f"the symbolic strategy is not JSON: {exc}", where) from None
+        line_start = raw.rfind(b"\n", 0, exc.start) + 1
+        at = Location(path, raw.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1)
+        raise SpecError("the symbolic strategy is not JSON: it is not UTF-8 text "
+                        f"(byte 0x{raw[exc.start]:02x})", at) from None
     written = _writer_layout(text)
     if written is None:
         data = _parse_json(text, where)
         return _file_controller(data, spec, bdd, where,
-                                lambda var_at, manager: _read_nodes(data, var_at, manager, where))
+                                lambda var_at, manager: _read_nodes(data, var_at, manager,
+                                                                    where, text))
     members, lines = written
 
     def read_nodes(var_at, manager):
         edge = _read_rows(lines, var_at, manager, where)
         if edge is None:  # a row the writer would not write: the JSON reader decides
-            edge = _read_nodes(_parse_json(text, where), var_at, manager, where)
+            edge = _read_nodes(_parse_json(text, where), var_at, manager, where, text)
         return edge
 
     return _file_controller(members, spec, bdd, where, read_nodes)
@@ -104,7 +109,30 @@ def _parse_json(text: str, where: Location):
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise SpecError(f"the symbolic strategy is not JSON: {exc}", where) from None
+        at = Location(where.source, exc.lineno, exc.colno)
+        raise SpecError(f"the symbolic strategy is not JSON: {exc.msg}", at,
+                        _line(text, exc.lineno)) from None
+
+
+def _line(text: str, number: int) -> str:
+    """Line ``number`` (from 1) of ``text``."""
+    start = 0
+    for _ in range(number - 1):
+        start = text.find("\n", start) + 1
+        if start == 0:
+            return ""
+    end = text.find("\n", start)
+    return text[start:] if end < 0 else text[start:end]
+
+
+def _node_location(text: str | None, key: str, where: Location) -> tuple[Location, str | None]:
+    """Where node ``key`` starts a line of ``text`` (dd's files and gr1split's put
+    one node a line), and that line; else ``where`` and no line."""
+    found = -1 if text is None else text.find(f'\n"{key}":')
+    if found < 0:
+        return where, None
+    number = text.count("\n", 0, found + 1) + 1
+    return Location(where.source, number, 1), _line(text, number)
 
 
 def _expect(condition: bool, message: str, where: Location) -> None:
@@ -241,7 +269,8 @@ def _numbered_edges(numbered: list, where: Location) -> Callable:
     return edge
 
 
-def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
+def _read_nodes(data: dict, var_at: dict, bdd, where: Location,
+               text: str | None = None) -> Callable:
     """Build a file's nodes in ``bdd``; returns ``edge(e)``, the BDD of an edge of the file.
 
     A node is ``"id": [level, low, high]``, its children earlier nodes. An
@@ -251,7 +280,8 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
     edges and none in high edges; making both signs of every node took
     3.5 s against 2.1 s). Ids are any numbers from 2 (dd's own files number
     nodes by CUDD's pointers); gr1split's own layout is read by
-    :func:`_read_rows` before this.
+    :func:`_read_rows` before this. A bad node is reported at its line of
+    ``text``, the file, when given.
     """
     ite = bdd.ite
     built: dict = {"T": bdd.true, "F": bdd.false, 1: bdd.true}
@@ -271,8 +301,9 @@ def _read_nodes(data: dict, var_at: dict, bdd, where: Location) -> Callable:
                 raise ValueError
             built[number] = ite(var_at[level], child(high), child(low))
         except (TypeError, ValueError, KeyError):
+            at, line = _node_location(text, key, where)
             raise SpecError(f"bad node {key!r}: {entry!r} (a level, or an edge to no "
-                            "earlier node)", where) from None
+                            "earlier node)", at, line) from None
 
     def edge(e):
         try:
