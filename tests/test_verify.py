@@ -601,6 +601,25 @@ def test_schema_json_syntax_error_has_its_place(tmp_path, copy_spec):
     assert (error.where.line, error.where.column) == (2, 16)
 
 
+def one_node_a_line(data: dict) -> str:
+    """``data`` laid out as gr1split's writer lays a strategy out: one node a line."""
+    head = json.dumps({k: v for k, v in data.items() if k != "nodes"})[:-1]
+    return head + ', "nodes": [\n' + ",\n".join(json.dumps(n) for n in data["nodes"]) + "\n]}\n"
+
+
+def test_schema_error_of_a_node_is_at_its_line(tmp_path, copy_spec):
+    """A node on a line of its own (the writer's layout) is named by that line, shown;
+    laid out otherwise the file's problems stay at line 1, column 1."""
+    data = copy_strategy()
+    data["nodes"][1]["memory"] = "one"
+    error = schema_error(tmp_path, copy_spec, one_node_a_line(data), "node 1", "memory")
+    assert (error.where.line, error.where.column) == (3, 1)
+    comma = "" if len(data["nodes"]) == 2 else ","  # none after the last node
+    assert error.text == json.dumps(data["nodes"][1]) + comma
+    error = schema_error(tmp_path, copy_spec, json.dumps(data, indent=2), "node 1", "memory")
+    assert (error.where.line, error.where.column) == (1, 1) and error.text is None
+
+
 def test_load_strategy_missing_file(tmp_path):
     with pytest.raises(SpecError, match="cannot read"):
         load_strategy(str(tmp_path / "nope.json"))

@@ -210,6 +210,13 @@ def test_cli_counter_writes_a_file_that_verifies(run_cli, tmp_path):
     # the counter-strategy is no strategy, and the other way round
     code, _, err = run_cli("verify", spec, str(out))
     assert code == 2 and "gr1split-strategy" in err
+    # a node the file breaks is named by its line (the writer's: one node a line)
+    lines = out.read_text().splitlines()
+    number = next(k for k, line in enumerate(lines, 1) if line.startswith('{"id": 1,'))
+    lines[number - 1] = lines[number - 1].replace('"memory": {', '"memory": 0, "x": {')
+    out.write_text("\n".join(lines) + "\n")
+    code, _, err = run_cli("verify", "--counter", spec, str(out))
+    assert code == 2 and f"{out}:{number}:1: " in err and '"memory" must be an object' in err, err
     for init in ("forall-exists", "all"):
         code, _, err = run_cli("counter", "-q", "--init", init, spec, "--format", "dot")
         assert code == 0, err

@@ -9,6 +9,7 @@ explicit checks of :mod:`gr1split.output.verify`.
 from __future__ import annotations
 
 import json
+import re
 import sys
 from operator import itemgetter
 
@@ -50,7 +51,7 @@ def load_strategy(path: str, spec: Spec | None = None, kind: type | None = None)
     except json.JSONDecodeError as exc:
         where = Location(source, exc.lineno, exc.colno)
         raise SpecError(f"JSON syntax: {exc.msg}", where) from None
-    (kind or StrategyFile)(data, source, spec)
+    (kind or StrategyFile)(data, source, spec, text)
     return data
 
 
@@ -80,8 +81,11 @@ class StrategyFile:
     A state tuple lists the values of the env variables, then the sys
     variables, in the spec's declaration order (the file's, without a spec).
     Every schema problem is a :class:`SpecError` at line 1, column 1 of the
-    file (the JSON parser keeps no places). A schema with more keys
-    subclasses it (:mod:`gr1split.output.verify_counter`).
+    file (the JSON parser keeps no places), but a node's: given the file's
+    ``text``, that is at the node's line when the node starts a line of its
+    own, as gr1split's writer lays nodes out (``{"id": k, ...``), and the
+    line is shown. A schema with more keys subclasses it
+    (:mod:`gr1split.output.verify_counter`).
     """
 
     FORMAT = FORMAT
@@ -89,8 +93,9 @@ class StrategyFile:
     NODE_KEYS = _NODE_KEYS
     TOP_KEYS = _TOP_KEYS
 
-    def __init__(self, data, source: str, spec: Spec | None):
+    def __init__(self, data, source: str, spec: Spec | None, text: str | None = None):
         self.source = source
+        self.text = text
         if not isinstance(data, dict):
             raise self.error("the top level must be a JSON object")
         for key in self.TOP_KEYS:
@@ -129,6 +134,17 @@ class StrategyFile:
 
     def error(self, message: str) -> SpecError:
         return SpecError(f"not a {self.FORMAT} file: {message}", Location(self.source, 1, 1))
+
+    def at_node(self, error: SpecError, k: int) -> SpecError:
+        """``error``, about node ``k``, moved to the node's line when one starts with it."""
+        found = None if self.text is None else re.search(
+            rf'^([ \t]*)\{{"id": {k}[,}}]', self.text, re.M)
+        if found is None:
+            return error
+        line = self.text.count("\n", 0, found.start()) + 1
+        end = self.text.find("\n", found.start())
+        shown = self.text[found.start():] if end < 0 else self.text[found.start():end]
+        return SpecError(error.message, Location(self.source, line, len(found[1]) + 1), shown)
 
     def domain(self, value, where: str) -> tuple[int, int] | None:
         """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
@@ -186,29 +202,35 @@ class StrategyFile:
         self.states: list[tuple] = []
         self.succ: list[list[int]] = []
         for k, node in enumerate(nodes):
-            if not isinstance(node, dict):
-                raise self.error(f"nodes[{k}] must be an object")
-            for key in self.NODE_KEYS:
-                if key not in node:
-                    raise self.error(f"nodes[{k}] lacks the key {key!r}")
-            if type(node["id"]) is not int or node["id"] != k:
+            try:
+                self.read_one_node(k, node, count)
+            except SpecError as exc:
+                raise self.at_node(exc, k) from None
+
+    def read_one_node(self, k: int, node, count: int) -> None:
+        if not isinstance(node, dict):
+            raise self.error(f"nodes[{k}] must be an object")
+        for key in self.NODE_KEYS:
+            if key not in node:
+                raise self.error(f"nodes[{k}] lacks the key {key!r}")
+        if type(node["id"]) is not int or node["id"] != k:
+            raise self.error(
+                f"nodes[{k}] has id {json.dumps(node['id'])}; "
+                "ids must be 0..N-1 in list order"
+            )
+        self.read_memory(k, node["memory"])
+        self.states.append(self.read_values(f"node {k}: state", node["state"], self.names))
+        self.read_node(k, node)
+        nxt = node["next"]
+        if not isinstance(nxt, list):
+            raise self.error(f"node {k}: \"next\" must be a list of node ids")
+        for v in nxt:
+            if type(v) is not int or not 0 <= v < count:
                 raise self.error(
-                    f"nodes[{k}] has id {json.dumps(node['id'])}; "
-                    "ids must be 0..N-1 in list order"
+                    f"node {k}: successor {json.dumps(v)} is not a node id "
+                    f"(there are {count} nodes)"
                 )
-            self.read_memory(k, node["memory"])
-            self.states.append(self.read_values(f"node {k}: state", node["state"], self.names))
-            self.read_node(k, node)
-            nxt = node["next"]
-            if not isinstance(nxt, list):
-                raise self.error(f"node {k}: \"next\" must be a list of node ids")
-            for v in nxt:
-                if type(v) is not int or not 0 <= v < count:
-                    raise self.error(
-                        f"node {k}: successor {json.dumps(v)} is not a node id "
-                        f"(there are {count} nodes)"
-                    )
-            self.succ.append(list(nxt))
+        self.succ.append(list(nxt))
 
     def read_memory(self, k: int, memory) -> None:
         if type(memory) is not int:

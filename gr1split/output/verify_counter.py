@@ -55,9 +55,9 @@ class CounterFile(StrategyFile):
     TOP_KEYS = ("format", "version", "env_vars", "sys_vars", "initial_input", "initial",
                 "nodes")
 
-    def __init__(self, data, source: str, spec: Spec | None):
+    def __init__(self, data, source: str, spec: Spec | None, text: str | None = None):
         self.inputs: list[tuple] = []
-        super().__init__(data, source, spec)
+        super().__init__(data, source, spec, text)
         self.initial_input = self.read_values("initial_input", data["initial_input"],
                                               self.env_names)
 
