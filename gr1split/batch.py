@@ -33,7 +33,6 @@ from pathlib import Path
 from gr1split.errors import Location, RunError, SpecError, UsageError
 from gr1split.lang.spec import VERDICTS, expected_verdict
 
-COMMANDS = ("check", "synth")
 STATUSES = ("pass", "fail", "error", "skipped")
 # A spec's worker reports its games' progress at most this often.
 PROGRESS_INTERVAL_SECONDS = 0.2
@@ -135,7 +134,7 @@ def read_manifest(path: str) -> dict[str, str]:
 class Job:
     """What every spec of the batch is asked."""
 
-    command: str  # one of COMMANDS
+    command: str  # "check" or "synth"
     options: dict  # the keywords of gr1split.solve.Options, progress left out
     output_format: str = "json"  # synth: a format of gr1split.output.writers
 

@@ -23,6 +23,7 @@ import pytest
 
 from gr1split import outfile
 from gr1split.cli import main
+from gr1split.output import writers
 from tests.conftest import ROOT, SPECS
 
 SPEC = str(SPECS / "grid_5x5_n2.yaml")
@@ -280,7 +281,9 @@ def output_commands():
 
 
 def test_the_sweep_finds_the_commands():
-    synth_formats = ["json", "dot", "gr1c-json", "slugs-json", "bdd", "aiger"]
+    # The CLI spells synth's formats out (importing the writers would slow its start).
+    synth_formats = list(writers.OUTPUT_FORMATS)
+    assert synth_formats == ["json", "dot", "gr1c-json", "slugs-json", "bdd", "aiger"]
     assert ("synth", synth_formats) in output_commands()
     assert ("convert", [None]) in output_commands()
 

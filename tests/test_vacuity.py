@@ -17,6 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import gr1split
+from gr1split.game import vacuity
 from tests.conftest import CONFORMANCE, conformance_rows
 from tests.explicit import Arena, domain_values, solve
 from tests.randspec import specs
@@ -47,6 +48,10 @@ BUILT = {
         "env_safety: [\"r = 1 -> a' = 0\"]\nenv_prog: ['a = 1']\nsys_prog: ['r = a']\n",
         {("not_well_separated", None, None)}),
 }
+
+
+def test_every_kind_has_a_built_spec():
+    assert sorted(BUILT) == sorted(vacuity.KINDS)
 
 
 def kinds(spec, init: str) -> set[tuple]:

@@ -44,6 +44,7 @@ from gr1split.lang.spec import GUARANTEE_SECTIONS
 # Each of these implies that the spec is not well-separated, and says why more precisely.
 _MORE_SPECIFIC = ("env_init_empty", "no_initial_state", "assumption_false")
 
+# Every Vacuity.kind (the README lists what each means).
 KINDS = ("env_init_empty", "no_initial_state", "env_deadlock", "assumption_false",
          "guarantee_true", "guarantee_false", "not_well_separated")
 
@@ -55,7 +56,7 @@ class Vacuity:
     ``where``, ``section`` and ``index`` name the formula it is about, if one.
     """
 
-    kind: str
+    kind: str  # one of KINDS
     message: str
     source: str
     where: Location | None = None
