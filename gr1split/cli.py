@@ -505,8 +505,7 @@ def synth(specs, spec_format, quiet, verbose, output, output_format, max_nodes, 
         writers.write(result.automaton, fmt, stream)
     report.info(
         f"{result.check.method}: strategy with {len(result.automaton.states)} nodes; "
-        f"solve {_solve_seconds(result.check):.3f} s, "
-        f"strategy {result.strategy_seconds:.3f} s, "
+        f"{_solve_timings(result.check, result.strategy_seconds)}, "
         f"enumerate {result.enumerate_seconds:.3f} s, "
         f"write {time.perf_counter() - started:.3f} s"
     )
@@ -580,6 +579,22 @@ def _solve_seconds(check) -> float:
     return check.backend_seconds + check.encode_seconds + check.solve_seconds
 
 
+def _solve_timings(check, strategy_seconds: float, relations: bool = False) -> str:
+    """The solve's and the strategy's seconds, as a synthesis reports them.
+
+    The decomposed games build their strategies as they are played (in the
+    workers, when they are), so their time is the solve's, and
+    ``strategy_seconds`` holds only the union of the strategy's relations
+    over the memory values (``relations``, for ``--format bdd|aiger``); the
+    monolithic solver's strategy comes after its verdict, timed on its own.
+    """
+    solved = _solve_seconds(check)
+    if check.method != "decompose":
+        return f"solve {solved:.3f} s, strategy {strategy_seconds:.3f} s"
+    text = f"solve with the strategies {solved:.3f} s"
+    return text + (f", relations {strategy_seconds:.3f} s" if relations else "")
+
+
 def _report_synth(report: Reporter, spec: str, check, unrealizable: bool) -> None:
     """The warnings and notes of a synthesis; exit 1 when there is no strategy to write."""
     for warning in check.warnings:
@@ -603,8 +618,7 @@ def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
                     report, spec, spec_format, options)
     _report_synth(report, spec, result.check, result.strategy is None)
     started = time.perf_counter()
-    timings = (f"solve {_solve_seconds(result.check):.3f} s, "
-               f"strategy {result.strategy_seconds:.3f} s")
+    timings = _solve_timings(result.check, result.strategy_seconds, relations=True)
     if fmt == "bdd":
         from gr1split.output.symbolic import write_symbolic
 

@@ -110,6 +110,24 @@ def test_cli_synth_writes_file_and_verify_accepts(run_cli, tmp_path):
     assert code == 0
 
 
+@pytest.mark.parametrize(("method", "suffix", "said"), [
+    ("decompose", "json", "; solve with the strategies "),
+    ("decompose", "aag", "; solve with the strategies "),
+    ("monolithic", "json", " s, strategy "),
+    ("monolithic", "aag", " s, strategy "),
+])
+def test_cli_synth_times_the_strategy_where_it_is_built(run_cli, tmp_path, method, suffix,
+                                                         said):
+    """Decomposed games build their strategies in the solve: no strategy time of
+    their own; the monolithic solver's comes after the verdict."""
+    out = tmp_path / f"s.{suffix}"
+    code, _, err = run_cli("synth", "--method", method, "-j", "1",
+                           str(SPECS / "grid_5x5_n2.yaml"), "-o", str(out))
+    assert code == 0 and said in err, err
+    if method == "decompose":
+        assert ", strategy " not in err and ("relations " in err) == (suffix == "aag"), err
+
+
 def test_cli_synth_unrealizable_writes_nothing(run_cli, tmp_path):
     out = tmp_path / "strategy.json"
     code, stdout, stderr = run_cli(
