@@ -68,7 +68,7 @@ def one_run(spec: Path, folder: Path, jobs: str, max_nodes: int) -> dict:
                               map(int, sizes.groups())))
     out["bdd_bytes"], out["aig_bytes"] = bdd_file.stat().st_size, aig_file.stat().st_size
     for name, path in (("verify_bdd", bdd_file), ("verify_aiger", aig_file)):
-        out[name], done = timed(["verify", str(spec), str(path)])
+        out[name], done = timed(["verify", "-j", jobs, str(spec), str(path)])
         expect(done, (0,), name)
         out["reachable"] = int(re.search(r"\((\d+) reachable", done.stderr).group(1))
     out["synth_json"], done = timed(["synth", "-j", jobs, "--max-nodes", str(max_nodes),
@@ -91,7 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--goals", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--jobs", default="1", help="--jobs of every gr1split run")
+    parser.add_argument("--jobs", default="2",
+                        help="--jobs of every gr1split run (default 2, as the README's figures)")
     parser.add_argument("--max-nodes", type=int, default=1_000_000)
     parser.add_argument("--json", dest="json_out", help="also write the raw runs here")
     args = parser.parse_args(argv)
