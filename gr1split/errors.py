@@ -27,6 +27,14 @@ class Location:
         return f"{self.source}:{self.line}:{self.column}"
 
 
+def place(source: str, text: str, offset: int) -> tuple[Location, str]:
+    """Where character ``offset`` of ``text`` (the whole file ``source``) is, and its line."""
+    start = text.rfind("\n", 0, offset) + 1
+    end = text.find("\n", offset)
+    line = text[start:] if end < 0 else text[start:end]
+    return Location(source, text.count("\n", 0, offset) + 1, offset - start + 1), line
+
+
 # A line of the offending text longer than this is cut short when shown.
 SHOWN_WIDTH = 200
 

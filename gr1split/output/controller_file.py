@@ -27,7 +27,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from gr1split.errors import Location, SpecError
+from gr1split.errors import Location, SpecError, place
 from gr1split.game.bdd import make_manager
 from gr1split.game.encode import SymbolicGame, bit_count, bit_name
 from gr1split.lang.spec import Spec
@@ -84,8 +84,8 @@ def load_controller(path: str, spec: Spec, bdd: str | None = None) -> Controller
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line_start = raw.rfind(b"\n", 0, exc.start) + 1
-        at = Location(path, raw.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1)
+        before = raw[:exc.start].decode("utf-8")  # what decodes, up to the bad byte
+        at, _ = place(path, before, len(before))
         raise SpecError("the symbolic strategy is not JSON: it is not UTF-8 text "
                         f"(byte 0x{raw[exc.start]:02x})", at) from None
     written = _writer_layout(text)
@@ -109,20 +109,8 @@ def _parse_json(text: str, where: Location):
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
-        at = Location(where.source, exc.lineno, exc.colno)
-        raise SpecError(f"the symbolic strategy is not JSON: {exc.msg}", at,
-                        _line(text, exc.lineno)) from None
-
-
-def _line(text: str, number: int) -> str:
-    """Line ``number`` (from 1) of ``text``."""
-    start = 0
-    for _ in range(number - 1):
-        start = text.find("\n", start) + 1
-        if start == 0:
-            return ""
-    end = text.find("\n", start)
-    return text[start:] if end < 0 else text[start:end]
+        at, line = place(where.source, text, exc.pos)
+        raise SpecError(f"the symbolic strategy is not JSON: {exc.msg}", at, line) from None
 
 
 def _node_location(text: str | None, key: str, where: Location) -> tuple[Location, str | None]:
@@ -131,8 +119,7 @@ def _node_location(text: str | None, key: str, where: Location) -> tuple[Locatio
     found = -1 if text is None else text.find(f'\n"{key}":')
     if found < 0:
         return where, None
-    number = text.count("\n", 0, found + 1) + 1
-    return Location(where.source, number, 1), _line(text, number)
+    return place(where.source, text, found + 1)
 
 
 def _expect(condition: bool, message: str, where: Location) -> None:

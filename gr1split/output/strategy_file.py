@@ -13,7 +13,7 @@ import re
 import sys
 from operator import itemgetter
 
-from gr1split.errors import Location, SpecError
+from gr1split.errors import Location, SpecError, place
 from gr1split.lang.spec import Spec
 
 FORMAT = "gr1split-strategy"
@@ -138,13 +138,11 @@ class StrategyFile:
     def at_node(self, error: SpecError, k: int) -> SpecError:
         """``error``, about node ``k``, moved to the node's line when one starts with it."""
         found = None if self.text is None else re.search(
-            rf'^([ \t]*)\{{"id": {k}[,}}]', self.text, re.M)
+            rf'^[ \t]*(\{{)"id": {k}[,}}]', self.text, re.M)
         if found is None:
             return error
-        line = self.text.count("\n", 0, found.start()) + 1
-        end = self.text.find("\n", found.start())
-        shown = self.text[found.start():] if end < 0 else self.text[found.start():end]
-        return SpecError(error.message, Location(self.source, line, len(found[1]) + 1), shown)
+        at, line = place(self.source, self.text, found.start(1))
+        return SpecError(error.message, at, line)
 
     def domain(self, value, where: str) -> tuple[int, int] | None:
         """A declared domain: None for "bool", (lo, hi) for [lo, hi]."""
