@@ -453,7 +453,6 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     if not memory or reached == bdd.false:
         return None
 
-    memory_next = [m + "'" for m in memory]
     count = 1 + next(v for v in reversed(range(1 << len(memory)))
                      if reached & _value_cube(bdd, memory, v) != bdd.false)
     # The moves that change the memory first, then the reachable ones (40x40
@@ -463,9 +462,9 @@ def _certificate_plan(loop: _ClosedLoop, reached):
     unwitnessed = set(range(len(witnesses)))
     for value in range(count):
         leaving = changes & _value_cube(bdd, memory, value)
-        if leaving & ~_value_cube(bdd, memory_next, (value + 1) % count) != bdd.false:
+        if not _advances(loop, leaving, value, count):
             return None
-        unwitnessed = {j for j in unwitnessed if leaving & ~witnesses[j] != bdd.false}
+        unwitnessed -= _witnessed(loop, leaving, witnesses, unwitnessed)
     if unwitnessed:
         return None
     staying = loop.staying
@@ -489,6 +488,18 @@ def _certificate_plan(loop: _ClosedLoop, reached):
 def _witnesses(game: SymbolicGame) -> list:
     """Each ψj read on an edge: a transition formula as it is, a state formula at either end."""
     return [goal if game.uses_next(goal) else goal | game.prime(goal) for goal in game.sys_prog]
+
+
+def _advances(loop: _ClosedLoop, leaving, value: int, count: int) -> bool:
+    """The certificate's advance condition on the edges ``leaving`` memory ``value``:
+    each moves it to value ⊕ 1 (mod ``count``)."""
+    memory_next = [m + "'" for m in loop.controller.memory]
+    return leaving & ~_value_cube(loop.bdd, memory_next, (value + 1) % count) == loop.bdd.false
+
+
+def _witnessed(loop: _ClosedLoop, leaving, witnesses: list, among) -> set[int]:
+    """The guarantees j of ``among`` that every edge of ``leaving`` meets (``witnesses[j]``)."""
+    return {j for j in among if leaving & ~witnesses[j] == loop.bdd.false}
 
 
 def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None) -> int | None:
@@ -555,7 +566,6 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
     count = 1 + max(v for v, _ in blocks)
     values = _longest_first(loop, {v for v, _ in blocks[:initial_blocks]},
                             {v for v, _ in blocks}, entry_points, count)
-    memory_next = [m + "'" for m in memory]
     witnesses = _witnesses(game)
     _index_bits(game.manager, "@assumption@", len(game.env_prog))  # declared before any fork
 
@@ -578,10 +588,9 @@ def _correct_by_memory_values(loop: _ClosedLoop, played, fan_out: FanOut | None)
             entering[k] = [j for j, (_, entry) in enumerate(blocks)
                            if j >= initial_blocks and arrivals & entry != false]
         leaving = reached & changing
-        holds = (_safe(loop, reached)
-                 and leaving & ~_value_cube(bdd, memory_next, (value + 1) % count) == false
+        holds = (_safe(loop, reached) and _advances(loop, leaving, value, count)
                  and _fair_states(loop, game.manager.restrict(edges, reached), reached) == false)
-        witnessed = {j for j, w in enumerate(witnesses) if leaving & ~w == false}
+        witnessed = _witnessed(loop, leaving, witnesses, range(len(witnesses)))
         return holds, int(bdd.count(reached, nvars=len(loop.current))), entering, witnessed
 
     answers = fan_out(task, values, [f"the states with memory {v}" for v in values])
