@@ -686,16 +686,16 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
     if is_counter:
         from gr1split.output import verify_counter as verifier
 
-        data = verifier.load_counter(strategy, parsed)
-        verdict = verifier.verify_counter(parsed, data, init=init, source=strategy)
+        checked = verifier.read_counter(strategy, parsed)
+        verdict = verifier.verify_counter(parsed, checked, init=init, source=strategy)
         what = "counter-strategy"
     elif is_symbolic_strategy(strategy):
         sys.exit(_verify_symbolically(parsed, spec, strategy, init, bdd, jobs, report))
     else:
         from gr1split.output import verify as verifier
 
-        data = verifier.load_strategy(strategy, parsed)
-        verdict = verifier.verify(parsed, data, init=init, source=strategy)
+        checked = verifier.read_strategy(strategy, parsed)
+        verdict = verifier.verify(parsed, checked, init=init, source=strategy)
         what = "strategy"
     if verdict.ok:
         click.echo("ok")

@@ -10,7 +10,7 @@ import pytest
 
 import gr1split
 from gr1split.errors import SpecError
-from gr1split.output.verify import load_strategy, verify
+from gr1split.output.verify import load_strategy, read_strategy, verify
 
 
 def spec_of(tmp_path, text: str, name: str = "spec.yaml"):
@@ -92,6 +92,34 @@ def test_load_strategy_reads_our_schema(tmp_path, copy_spec):
     data = load_strategy(str(path), copy_spec)
     assert data == copy_strategy()
     assert verify(copy_spec, data, source=str(path)).ok
+
+
+def test_a_file_read_and_checked_is_verified_without_a_second_check(tmp_path, copy_spec,
+                                                                   monkeypatch):
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(copy_strategy()))
+    checked = read_strategy(str(path), copy_spec)
+    assert checked.spec is copy_spec and checked.text is None  # the text is let go
+    calls = []
+    monkeypatch.setattr(type(checked), "read_nodes",
+                        lambda self, nodes: calls.append(nodes))
+    verdict = verify(copy_spec, checked, source=str(path))
+    assert verdict.ok and calls == []
+    assert (verdict.nodes, verdict.edges, verdict.initial) == (2, 4, 2)
+    broken = copy_strategy()
+    broken["nodes"][1]["state"]["y"] = F  # y no longer copies x
+    path.write_text(json.dumps(broken))
+    monkeypatch.undo()
+    assert_fails(verify(copy_spec, read_strategy(str(path), copy_spec)), "init", "sys_init")
+
+
+def test_a_file_checked_against_another_spec_is_refused(tmp_path, copy_spec):
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(copy_strategy()))
+    other = spec_of(tmp_path, COPY, "other.yaml")
+    for checked in (read_strategy(str(path)), read_strategy(str(path), other)):
+        with pytest.raises(ValueError, match="another spec"):
+            verify(copy_spec, checked)
 
 
 # ------------------------------------------------------------------ 1. initial

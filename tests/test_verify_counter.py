@@ -9,7 +9,8 @@ import pytest
 
 import gr1split
 from gr1split.errors import SpecError
-from gr1split.output.verify_counter import load_counter, verify_counter
+from gr1split.output.verify import read_strategy
+from gr1split.output.verify_counter import load_counter, read_counter, verify_counter
 
 B = "bool"
 F, T = False, True
@@ -188,6 +189,21 @@ def test_schema_problems_are_input_errors(blocked, tmp_path):
     path.write_text("{")
     with pytest.raises(SpecError, match="JSON syntax"):
         load_counter(str(path), blocked)
+
+
+def test_a_counter_file_read_and_checked_is_verified_as_it_is(blocked, tmp_path):
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps(blocked_counter()))
+    checked = read_counter(str(path), blocked)
+    assert checked.spec is blocked
+    assert verify_counter(blocked, checked).ok
+    path.write_text(json.dumps(blocked_counter(second_input=False)))
+    assert not verify_counter(blocked, read_counter(str(path), blocked)).ok
+    # A counter-strategy file is not a strategy file, nor the reverse.
+    with pytest.raises(SpecError, match="expected \"gr1split-strategy\""):
+        read_strategy(str(path), blocked)
+    with pytest.raises(ValueError, match="another spec or schema"):
+        verify_counter(blocked, read_counter(str(path)))
 
 
 # ------------------------------------------------------------------ the CLI

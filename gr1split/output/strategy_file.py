@@ -1,9 +1,10 @@
 """Reading a strategy file (JSON, schema ``gr1split-strategy`` version 1).
 
-:func:`load_strategy` reads and schema-checks a file; :class:`StrategyFile`
+:func:`read_strategy` reads and schema-checks a file; :class:`StrategyFile`
 holds its checked contents with every state as a tuple of values (env
 variables, then sys variables, in the spec's declaration order), ready for the
-explicit checks of :mod:`gr1split.output.verify`.
+explicit checks of :mod:`gr1split.output.verify`. :func:`load_strategy` is
+the same check, returning the JSON data instead.
 """
 
 from __future__ import annotations
@@ -22,16 +23,30 @@ _NODE_KEYS = ("id", "state", "memory", "next")
 _TOP_KEYS = ("format", "version", "env_vars", "sys_vars", "initial", "nodes")
 
 
-def load_strategy(path: str, spec: Spec | None = None, kind: type | None = None) -> dict:
+def read_strategy(path: str, spec: Spec | None = None, kind: type | None = None):
     """Read a strategy file (``-`` is standard input) and check its schema.
 
-    Returns the JSON data. A problem with the file is a :class:`SpecError`
-    naming the file: JSON syntax (at its line and column), a wrong format or
-    version, a missing key, an id out of order, a value outside its declared
-    domain, a successor id out of range. With ``spec``, the declared
-    variables and domains must also be the spec's. ``kind`` is the schema's
-    class (default :class:`StrategyFile`).
+    Returns the checked contents, a ``kind`` (default :class:`StrategyFile`),
+    which the verifiers take as they are, without checking them again. A
+    problem with the file is a :class:`SpecError` naming the file: JSON
+    syntax (at its line and column), a wrong format or version, a missing
+    key, an id out of order, a value outside its declared domain, a
+    successor id out of range. With ``spec``, the declared variables and
+    domains must also be the spec's.
     """
+    source, text, data = _read_json(path)
+    return (kind or StrategyFile)(data, source, spec, text)
+
+
+def load_strategy(path: str, spec: Spec | None = None, kind: type | None = None) -> dict:
+    """The JSON data of a strategy file, its schema checked as by :func:`read_strategy`."""
+    source, text, data = _read_json(path)
+    (kind or StrategyFile)(data, source, spec, text)
+    return data
+
+
+def _read_json(path: str) -> tuple[str, str, object]:
+    """(the name to report, the text, the parsed JSON) of a file or ``-``."""
     source = "<stdin>" if path == "-" else path
     start = Location(source, 1, 1)
     try:
@@ -51,8 +66,7 @@ def load_strategy(path: str, spec: Spec | None = None, kind: type | None = None)
     except json.JSONDecodeError as exc:
         where = Location(source, exc.lineno, exc.colno)
         raise SpecError(f"JSON syntax: {exc.msg}", where) from None
-    (kind or StrategyFile)(data, source, spec, text)
-    return data
+    return source, text, data
 
 
 def spec_domain(variable) -> tuple[int, int] | None:
@@ -95,7 +109,8 @@ class StrategyFile:
 
     def __init__(self, data, source: str, spec: Spec | None, text: str | None = None):
         self.source = source
-        self.text = text
+        self.text = text  # for the places of errors, while checking
+        self.spec = spec  # what the declarations were checked against (None: nothing)
         if not isinstance(data, dict):
             raise self.error("the top level must be a JSON object")
         for key in self.TOP_KEYS:
@@ -131,6 +146,7 @@ class StrategyFile:
         self.read_nodes(data["nodes"])
         self.read_initial(data["initial"])
         self._ids: dict[tuple[int, ...], tuple[list[int], list]] = {}
+        self.text = None  # checked: the text is not needed any more
 
     def error(self, message: str) -> SpecError:
         return SpecError(f"not a {self.FORMAT} file: {message}", Location(self.source, 1, 1))

@@ -45,11 +45,16 @@ from dataclasses import dataclass
 from gr1split.lang.spec import Spec
 from gr1split.output.graph import EdgeGraph
 from gr1split.output.predicates import InputSpace, Predicate, lowest, predicates
-from gr1split.output.strategy_file import StrategyFile, load_strategy, show_state
+from gr1split.output.strategy_file import (
+    StrategyFile,
+    load_strategy,
+    read_strategy,
+    show_state,
+)
 
 INIT_MODES = ("forall-exists", "all")
 
-__all__ = ["INIT_MODES", "Verdict", "load_strategy", "verify"]
+__all__ = ["INIT_MODES", "Verdict", "load_strategy", "read_strategy", "verify"]
 
 
 @dataclass(frozen=True)
@@ -78,17 +83,19 @@ class Violation(Exception):
         self.problem = problem
 
 
-def verify(spec: Spec, data: dict, init: str = "forall-exists",
+def verify(spec: Spec, data: dict | StrategyFile, init: str = "forall-exists",
            source: str = "<strategy>") -> Verdict:
-    """Check the strategy ``data`` (parsed JSON) against ``spec``; see the module doc.
+    """Check the strategy ``data`` against ``spec``; see the module doc.
 
-    A schema problem (including declarations that differ from the spec's) is
-    a :class:`SpecError` at ``source``; a losing strategy is a Verdict with
-    ``ok`` False and the first violation in ``problem``.
+    ``data`` is the parsed JSON, or a file :func:`read_strategy` read and
+    checked against this ``spec``. A schema problem (including declarations
+    that differ from the spec's) is a :class:`SpecError` at ``source``; a
+    losing strategy is a Verdict with ``ok`` False and the first violation
+    in ``problem``.
     """
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
-    auto = StrategyFile(data, source, spec)
+    auto = checked(StrategyFile, data, source, spec)
     edges = sum(len(s) for s in auto.succ)
     try:
         checker = _Checker(spec, auto)
@@ -99,6 +106,16 @@ def verify(spec: Spec, data: dict, init: str = "forall-exists",
     except Violation as v:
         return Verdict(False, v.problem, v.failed, len(auto.states), edges, len(auto.initial))
     return Verdict(True, None, None, len(auto.states), edges, len(auto.initial))
+
+
+def checked(kind: type, data, source: str, spec: Spec):
+    """``data`` as a checked ``kind``: checked now, unless a reader did against ``spec``."""
+    if not isinstance(data, StrategyFile):
+        return kind(data, source, spec)
+    if type(data) is not kind or data.spec is not spec:
+        raise ValueError(f"a {type(data).__name__} read for another spec or schema; "
+                         f"expected a {kind.__name__} read against this spec")
+    return data
 
 
 class _Checker:

@@ -41,8 +41,8 @@ from dataclasses import dataclass
 from gr1split.lang.spec import Spec
 from gr1split.output.graph import EdgeGraph
 from gr1split.output.predicates import InputSpace, Predicate, lowest, predicates
-from gr1split.output.strategy_file import StrategyFile, load_strategy, show_state
-from gr1split.output.verify import INIT_MODES, Violation
+from gr1split.output.strategy_file import StrategyFile, load_strategy, read_strategy, show_state
+from gr1split.output.verify import INIT_MODES, Violation, checked
 
 FORMAT = "gr1split-counterstrategy"
 
@@ -74,6 +74,11 @@ def load_counter(path: str, spec: Spec | None = None) -> dict:
     return load_strategy(path, spec, CounterFile)
 
 
+def read_counter(path: str, spec: Spec | None = None) -> CounterFile:
+    """Read a counter-strategy file and check its schema (see :func:`read_strategy`)."""
+    return read_strategy(path, spec, CounterFile)
+
+
 @dataclass(frozen=True)
 class CounterVerdict:
     """The outcome of :func:`verify_counter`; ``failed`` names the check
@@ -86,12 +91,16 @@ class CounterVerdict:
     reachable: int
 
 
-def verify_counter(spec: Spec, data: dict, init: str = "forall-exists",
+def verify_counter(spec: Spec, data: dict | CounterFile, init: str = "forall-exists",
                    source: str = "<counter-strategy>") -> CounterVerdict:
-    """Check the counter-strategy ``data`` (parsed JSON) against ``spec``; see the module doc."""
+    """Check the counter-strategy ``data`` against ``spec``; see the module doc.
+
+    ``data`` is the parsed JSON, or a file :func:`read_counter` read and
+    checked against this ``spec``.
+    """
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
-    auto = CounterFile(data, source, spec)
+    auto = checked(CounterFile, data, source, spec)
     checker = _Checker(spec, auto)
     reachable = checker.reachable()
     try:
