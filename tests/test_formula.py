@@ -3,10 +3,26 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import gr1split
 from gr1split.errors import Location, SpecError
-from gr1split.lang.formula import Binary, Const, Name, Num, Unary, evaluate, parse
+from gr1split.lang.formula import (
+    COMPILED_NESTING,
+    Binary,
+    Bit,
+    Const,
+    Name,
+    Num,
+    Unary,
+    compile_tree,
+    evaluate,
+    names,
+    parse,
+    specialize,
+)
+from gr1split.output.predicates import Predicate, conjunctions
 
 START = Location("f", 1, 1)
 
@@ -151,7 +167,7 @@ STATE = {"a": True, "b": False, "x": 3, "y": -2}
 NEXT = {"a": False, "b": True, "x": 4, "y": 0}
 
 
-@pytest.mark.parametrize(("text", "expected"), [
+EVALUATED = [
     ("a", True),
     ("!a", False),
     ("a & b", False),
@@ -182,10 +198,122 @@ NEXT = {"a": False, "b": True, "x": 4, "y": 0}
     ("TRUE & !FALSE", True),
     ("x + 2", 5),
     ("x - y - 1", 4),
-])
+]
+
+
+@pytest.mark.parametrize(("text", "expected"), EVALUATED)
 def test_evaluate(text, expected):
     result = value(text, STATE, NEXT)
     assert result == expected and type(result) is type(expected)
+
+
+@pytest.mark.parametrize(("text", "expected"), EVALUATED)
+def test_compiled_tree_has_the_values_of_evaluate(text, expected):
+    formula, _ = parse(text, START)
+    compiled = compile_tree(formula.tree, {n: k for k, n in enumerate(STATE)},
+                            {n: k for k, n in enumerate(NEXT)})
+    result = compiled(tuple(STATE.values()), tuple(NEXT.values()))
+    assert result == expected and type(result) is type(expected)
+    assert result == evaluate(formula.tree, STATE, NEXT)
+
+
+def _random_tree(draw, boolean: bool, budget: int):
+    here = Location("f", 1, 1)
+    if budget <= 1 or draw(st.integers(0, 3)) == 0:
+        if boolean:
+            kind = draw(st.sampled_from(["const", "name", "bit"]))
+            if kind == "const":
+                return Const(draw(st.booleans()), here)
+            if kind == "bit":
+                return Bit("x", draw(st.booleans()), draw(st.integers(0, 3)),
+                           draw(st.integers(-2, 2)), here)
+            return Name(draw(st.sampled_from(["a", "b"])), draw(st.booleans()), here)
+        if draw(st.booleans()):
+            return Num(draw(st.integers(-3, 3)), here)
+        return Name(draw(st.sampled_from(["x", "y"])), draw(st.booleans()), here)
+    if not boolean:
+        if draw(st.integers(0, 4)) == 0:
+            return Unary("-", _random_tree(draw, False, budget - 1), here)
+        return Binary(draw(st.sampled_from(["+", "-"])), _random_tree(draw, False, budget // 2),
+                      _random_tree(draw, False, budget // 2), here)
+    op = draw(st.sampled_from(["!", "&", "|", "^", "->", "<->", "=", "!=", "<", "<=", ">",
+                               ">="]))
+    if op == "!":
+        return Unary("!", _random_tree(draw, True, budget - 1), here)
+    operands = op in ("&", "|", "^", "->", "<->") or (op in ("=", "!=") and draw(st.booleans()))
+    return Binary(op, _random_tree(draw, operands, budget // 2),
+                  _random_tree(draw, operands, budget // 2), here)
+
+
+@st.composite
+def random_trees(draw):
+    return _random_tree(draw, True, draw(st.integers(1, 40)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(random_trees(), st.tuples(st.booleans(), st.booleans(), st.integers(-4, 7),
+                                 st.integers(-4, 7)),
+       st.tuples(st.booleans(), st.booleans(), st.integers(-4, 7), st.integers(-4, 7)))
+def test_compiled_random_trees_agree_with_evaluate(tree, now, then):
+    order = {"a": 0, "b": 1, "x": 2, "y": 3}
+    compiled = compile_tree(tree, order, order)
+    current, nxt = dict(zip(order, now)), dict(zip(order, then))
+    assert compiled is not None
+    assert compiled(now, then) == evaluate(tree, current, nxt)
+
+
+@settings(max_examples=300, deadline=None)
+@given(random_trees(), st.tuples(st.booleans(), st.booleans(), st.integers(-4, 7),
+                                 st.integers(-4, 7)),
+       st.tuples(st.booleans(), st.booleans(), st.integers(-4, 7), st.integers(-4, 7)))
+def test_specialized_trees_keep_their_values(tree, now, then):
+    current, nxt = dict(zip("abxy", now)), dict(zip("abxy", then))
+    left = specialize(tree, current)
+    expected = evaluate(tree, current, nxt)
+    if isinstance(left, (bool, int)):
+        assert left == expected
+    else:
+        assert not any(not name.primed for name in names(left))
+        assert evaluate(left, {}, nxt) == expected
+        assert left == specialize(left, {})  # nothing left to fold
+
+
+def test_a_rule_of_another_cell_folds_to_true():
+    rule, _ = parse("(x = 3 & y = 4) -> (x' = 3 & y' = 5 | x' = 2 & y' = 4)", START)
+    assert specialize(rule.tree, {"x": 3, "y": 5}) is True
+    left = specialize(rule.tree, {"x": 3, "y": 4})
+    assert left == rule.tree.right
+    contradiction, _ = parse("x = 1 & x' = 2 -> FALSE", START)
+    assert specialize(contradiction.tree, {"x": 2}) is True
+    assert shape(specialize(contradiction.tree, {"x": 1})) == ("!", ("=", "x'", 2))
+
+
+def test_a_group_of_rules_keeps_only_the_tests_left():
+    position = {"x": 0, "y": 1}
+    rules = [Predicate(parse(text, START)[0], "sys_safety", position) for text in
+             ("x = 0 -> x' = 1", "x = 1 -> x' = 2", "x = 2 -> FALSE & x' = 0", "y' != x'")]
+    group, last = conjunctions(rules[:3]), conjunctions(rules[3:])
+    assert len(group) == 1 and len(last) == 1 and group[0].cur == (0,)
+    assert group[0].at((3,)) is True  # every rule is about another value
+    assert callable(group[0].at((1,)))
+    assert group[0].at((2,)) is False  # FALSE whatever comes next
+    assert group[0].value((1,), (2,)) and not group[0].value((1,), (1,))
+    assert not group[0].value((2,), (0,))
+    assert len(conjunctions(rules)) == 2
+
+
+def test_a_tree_too_deep_to_compile_is_evaluated_by_walking_it():
+    deep = "!(" * COMPILED_NESTING + "a" + ")" * COMPILED_NESTING
+    formula, _ = parse(deep, START)
+    assert compile_tree(formula.tree, {"a": 0}) is None
+    shallow, _ = parse("!(" * 10 + "a" + ")" * 10, START)
+    assert compile_tree(shallow.tree, {"a": 0}) is not None
+    predicate = Predicate(formula, "sys_safety", {"a": 0})
+    assert predicate.value((True,)) is (COMPILED_NESTING % 2 == 0)
+    assert predicate.value((False,)) is (COMPILED_NESTING % 2 == 1)
+    # A long chain of one operator is written flat: it compiles.
+    chain, _ = parse(" & ".join(["a"] * 400), START)
+    assert compile_tree(chain.tree, {"a": 0})((True,), ()) is True
 
 
 def test_evaluate_is_exact():

@@ -338,6 +338,59 @@ sys_safety: ["!(y & y')"]
     assert_fails(verify(spec, bad), "safety", "from node 3", "to node 3", "!(y & y')")
 
 
+# Rules written cell by cell, as gr1c specs do: one formula a value, each
+# reading the same variables (so tested together, as one group).
+CELLS = """
+env_vars: {e: "0..2"}
+sys_vars: {n: "0..2"}
+env_init: "e = 0"
+sys_init: "n = 0"
+env_safety: ["e = 0 -> e' != 2", "e = 1 -> e' = 1 | e' = 2", "e = 2 -> e' = 0"]
+sys_safety: ["n = 0 -> n' != 0", "n = 1 -> n' != 1", "n = 2 -> n' != 2", "n' != e'"]
+"""
+CELL_INPUTS = {0: [0, 1], 1: [1, 2], 2: [0]}  # the inputs env_safety allows after e
+
+
+def cells_strategy() -> tuple[dict, dict]:
+    """A node for every (e, n): n moves to the least value that is neither n nor
+    the input. The automaton, and its node ids by (e, n)."""
+    states = [(e, n) for e in range(3) for n in range(3)]
+    ids = {state: k for k, state in enumerate(states)}
+    nodes = [({"e": e, "n": n}, [ids[(e2, min({0, 1, 2} - {n, e2}))] for e2 in CELL_INPUTS[e]])
+             for e, n in states]
+    return strategy({"e": [0, 2]}, {"n": [0, 2]}, [ids[(0, 0)]], nodes), ids
+
+
+def redirect(data: dict, ids: dict, source: tuple, state: tuple) -> None:
+    """Make node ``source``'s successor for the input state[0] the node of ``state``."""
+    succ = data["nodes"][ids[source]]["next"]
+    k = next(k for k, v in enumerate(succ) if data["nodes"][v]["state"]["e"] == state[0])
+    succ[k] = ids[state]
+
+
+def test_formulas_cell_by_cell_are_checked_together(tmp_path):
+    spec = spec_of(tmp_path, CELLS)
+    good, ids = cells_strategy()
+    assert verify(spec, good).ok
+    # Staying at n = 1 breaks only the rule of that cell.
+    source = (1, 1)
+    stay = copy.deepcopy(good)
+    e2 = next(e2 for e2 in CELL_INPUTS[source[0]] if e2 != 1)
+    redirect(stay, ids, source, (e2, 1))
+    assert_fails(verify(spec, stay), "safety", f"from node {ids[source]}", "\"n = 1 -> n' != 1\"")
+    # Answering with the input's value breaks only the last formula.
+    onto = copy.deepcopy(good)
+    e2 = next(e2 for e2 in CELL_INPUTS[source[0]] if e2 != source[1])
+    redirect(onto, ids, source, (e2, e2))
+    verdict = verify(spec, onto)
+    assert_fails(verdict, "safety", f"from node {ids[source]}", "\"n' != e'\"")
+    assert "n = " not in verdict.problem.split("violates")[1]
+    # A legal input left unanswered is caught (e = 0 allows 0 and 1).
+    short = copy.deepcopy(good)
+    short["nodes"][ids[(0, 0)]]["next"].pop()
+    assert_fails(verify(spec, short), "inputs", f"node {ids[(0, 0)]}", "does not answer", "e'=1")
+
+
 # ------------------------------------------------------------------ 4. liveness
 
 

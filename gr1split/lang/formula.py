@@ -8,6 +8,11 @@ because a reader of TLA+ or TuLiP expects the other reading.
 
 The parser knows nothing of declarations: it builds a tree whose names are
 plain strings. :mod:`gr1split.lang.spec` resolves names and checks types.
+
+Explicit values, for the checkers of explicit automata: :func:`evaluate`
+walks a tree, :func:`compile_tree` writes it as one Python expression with
+the same values, and :func:`specialize` folds the current state's values
+into it, leaving a tree over the primed names.
 """
 
 from __future__ import annotations
@@ -478,3 +483,139 @@ _BINARY = {
     "+": lambda a, b: a + b,
     "-": lambda a, b: a - b,
 }
+
+
+# Nesting of the Python expression :func:`compile_tree` writes, beyond which it
+# leaves the tree to :func:`evaluate` (CPython's parser refuses an expression
+# nested about 200 parentheses deep).
+COMPILED_NESTING = 90
+
+
+class _TooDeep(Exception):
+    pass
+
+
+def compile_tree(tree: Node, current: dict[str, int], nxt: dict[str, int] | None = None):
+    """``tree`` as a Python function ``f(c, n)`` of two tuples, or None.
+
+    ``current`` and ``nxt`` give each unprimed and primed name its position
+    in ``c`` and ``n``; then ``f(c, n)`` is ``evaluate(tree, cur, nx)`` for the
+    dicts ``cur = {name: c[current[name]]}`` and ``nx`` likewise: the tree
+    is written out as one Python expression with the operators of
+    :data:`_BINARY` (``a and b`` for ``&``, ``(not a) or b`` for ``->``, ...;
+    a chain of one ``&`` or ``|`` is written flat) and compiled once, which
+    the explicit checkers call per state or edge instead of walking the tree.
+    None when the expression would nest more than :data:`COMPILED_NESTING`
+    levels: such a tree is left to :func:`evaluate`.
+    """
+    positions = {False: current, True: nxt or {}}
+
+    def leaf(node) -> str:
+        return f"{'n' if node.primed else 'c'}[{positions[node.primed][node.name]}]"
+
+    def write(node, level: int) -> str:
+        if level > COMPILED_NESTING:
+            raise _TooDeep
+        if isinstance(node, (Const, Num)):
+            return f"({node.value!r})"
+        if isinstance(node, Name):
+            return leaf(node)
+        if isinstance(node, Bit):
+            return f"((({leaf(node)} - ({node.lo})) >> {node.index} & 1) == 1)"
+        if isinstance(node, Unary):
+            arg = write(node.arg, level + 1)
+            return f"(not {arg})" if node.op == "!" else f"(-{arg})"
+        if node.op in _FLAT:
+            operands = []
+            pending = [node]
+            while pending:  # the chain's operands, left to right
+                item = pending.pop()
+                if isinstance(item, Binary) and item.op == node.op:
+                    pending += [item.right, item.left]
+                else:
+                    operands.append(write(item, level + 1))
+            return "(" + f" {_FLAT[node.op]} ".join(operands) + ")"
+        a, b = write(node.left, level + 1), write(node.right, level + 1)
+        return _WRITTEN[node.op].format(a, b)
+
+    try:
+        source = "lambda c, n: " + write(tree, 1)
+        return eval(compile(source, "<formula>", "eval"), {})  # noqa: S307 (our own text)
+    except (_TooDeep, RecursionError, SyntaxError, MemoryError):
+        return None
+
+
+_FLAT = {"&": "and", "|": "or"}
+_WRITTEN = {
+    "^": "({} != {})",
+    "->": "((not {}) or {})",
+    "<->": "({} == {})",
+    "=": "({} == {})",
+    "!=": "({} != {})",
+    "<": "({} < {})",
+    "<=": "({} <= {})",
+    ">": "({} > {})",
+    ">=": "({} >= {})",
+    "+": "({} + {})",
+    "-": "({} - {})",
+}
+
+
+def specialize(tree: Node, current: dict):
+    """``tree`` with each unprimed name given its value in ``current``, folded.
+
+    The partial evaluation the explicit checkers do once per state: the
+    result is a value (``bool`` or ``int``) when no primed name is left to
+    read, else a tree over the primed names whose value in every next state
+    is the tree's. Boolean operators fold on one known operand (``FALSE & p``
+    is FALSE, ``TRUE -> p`` is p, ...), so a per-cell rule ``(x = 3 & y = 4)
+    -> ...`` is TRUE, with nothing left to evaluate, in every other cell.
+    """
+    if isinstance(tree, (Const, Num)):
+        return tree.value
+    if isinstance(tree, Name):
+        return tree if tree.primed else current[tree.name]
+    if isinstance(tree, Bit):
+        if tree.primed:
+            return tree
+        return bool((current[tree.name] - tree.lo) >> tree.index & 1)
+    if isinstance(tree, Unary):
+        arg = specialize(tree.arg, current)
+        if _known(arg):
+            return (not arg) if tree.op == "!" else -arg
+        return tree if arg is tree.arg else Unary(tree.op, arg, tree.where)
+    op = tree.op
+    a = specialize(tree.left, current)
+    if op in ("&", "|", "->") and _known(a):
+        if op == "&":
+            return specialize(tree.right, current) if a else False
+        if op == "|":
+            return True if a else specialize(tree.right, current)
+        return specialize(tree.right, current) if a else True
+    b = specialize(tree.right, current)
+    if _known(a) and _known(b):
+        return _BINARY[op](a, b)
+    if op in ("&", "|", "->") and _known(b):  # a is a tree
+        if op == "&":
+            return a if b else False
+        if op == "|":
+            return True if b else a
+        return True if b else Unary("!", a, tree.where)
+    left, right = _as_node(a, tree.left), _as_node(b, tree.right)
+    if left is tree.left and right is tree.right:
+        return tree  # nothing folded below: the same tree
+    return Binary(op, left, right, tree.where)
+
+
+def _known(value) -> bool:
+    return isinstance(value, (bool, int))
+
+
+def _as_node(value, original: Node) -> Node:
+    """``value`` (a folded value or a tree) as a tree, ``original`` itself when it is that."""
+    if not _known(value):
+        return value
+    if isinstance(original, (Const, Num)) and type(original.value) is type(value) \
+            and original.value == value:
+        return original
+    return Const(value, original.where) if isinstance(value, bool) else Num(value, original.where)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 
-from gr1split.lang.formula import Formula, evaluate, names
+from gr1split.lang.formula import Binary, Formula, compile_tree, evaluate, names, specialize
 from gr1split.lang.spec import Spec
 
 
@@ -18,8 +18,12 @@ class Predicate:
     """One spec formula, read through the variables it mentions.
 
     ``cur`` and ``nxt`` are the positions (in a state tuple) of the variables
-    read unprimed and primed; :meth:`value` evaluates the tree on their
-    values, once per distinct pair.
+    read unprimed and primed; :meth:`value` evaluates the formula on their
+    values, once per distinct pair: by the tree compiled to one Python
+    expression (:func:`~gr1split.lang.formula.compile_tree`; 30x30
+    gridworld, the 729,000 values of the environment's move: 0.7 s against
+    8 s walking the tree), or by walking the tree when it nests too deeply
+    to compile.
     """
 
     def __init__(self, formula: Formula, section: str, position: dict[str, int]):
@@ -33,24 +37,36 @@ class Predicate:
         self.nxt = tuple(position[n] for n in nxt)
         self.primed = bool(nxt)
         self._memo: dict = {}
+        self._compiled = compile_tree(formula.tree, {n: k for k, n in enumerate(cur)},
+                                      {n: k for k, n in enumerate(nxt)})
+        self._given: dict = {}
 
     def value(self, cur_key: tuple, nxt_key: tuple = ()) -> bool:
         """The formula on the projected values (``cur_key``, ``nxt_key``)."""
         key = (cur_key, nxt_key)
         hit = self._memo.get(key)
         if hit is None:
-            hit = bool(
-                evaluate(
-                    self.formula.tree,
-                    dict(zip(self.cur_names, cur_key)),
-                    dict(zip(self.nxt_names, nxt_key)),
-                )
-            )
+            if self._compiled is not None:
+                hit = bool(self._compiled(cur_key, nxt_key))
+            else:
+                hit = bool(evaluate(self.formula.tree, dict(zip(self.cur_names, cur_key)),
+                                    dict(zip(self.nxt_names, nxt_key))))
             self._memo[key] = hit
         return hit
 
     def on_state(self, state: tuple) -> bool:
         return self.value(tuple(state[i] for i in self.cur))
+
+    def given(self, cur_key: tuple):
+        """The formula with the current values ``cur_key`` fixed: True, False,
+        or a tree over the primed names (:func:`~gr1split.lang.formula.specialize`)."""
+        hit = self._given.get(cur_key)
+        if hit is None:
+            hit = specialize(self.formula.tree, dict(zip(self.cur_names, cur_key)))
+            if isinstance(hit, (bool, int)):
+                hit = bool(hit)
+            self._given[cur_key] = hit
+        return hit
 
     def __str__(self) -> str:
         return f"{self.section} formula \"{self.formula.text}\" ({self.formula.where})"
@@ -58,6 +74,77 @@ class Predicate:
 
 def predicates(spec: Spec, section: str, position: dict[str, int]) -> list[Predicate]:
     return [Predicate(f, section, position) for f in spec.section(section)]
+
+
+class Conjunction:
+    """Formulas that read the same current and next variables, tested together.
+
+    A spec written cell by cell has hundreds of such formulas (one rule a
+    cell, each reading x, y, x', y'); in one current state nearly all of them
+    fold to TRUE (:meth:`Predicate.given`), so :meth:`at` keeps, per
+    distinct current projection, only what is left for the next values, as
+    one compiled test (per-cell 24x24 gridworld, `verify`: 6.5 s, against
+    83 s for the 14x14 one with each formula evaluated on each edge).
+    """
+
+    def __init__(self, preds: list[Predicate]):
+        self.preds = preds
+        self.cur, self.nxt = preds[0].cur, preds[0].nxt
+        self._nxt_position = {name: k for k, name in enumerate(preds[0].nxt_names)}
+        self._at: dict = {}
+        self._tests: dict = {}  # one test per distinct list of trees left, by their ids
+
+    def at(self, cur_key: tuple):
+        """With the current values ``cur_key``: False when some formula is FALSE
+        whatever the next values, True when all are TRUE, else the test of the
+        next values, a function of ``nxt_key``."""
+        hit = self._at.get(cur_key)
+        if hit is not None:
+            return hit
+        left = []
+        for pred in self.preds:
+            tree = pred.given(cur_key)
+            if tree is False:
+                left = False
+                break
+            if tree is not True:
+                left.append(tree)
+        if left is False:
+            hit = False
+        elif not left:
+            hit = True
+        else:
+            key = tuple(map(id, left))  # the trees live on in the predicates' tables
+            hit = self._tests.get(key)
+            if hit is None:
+                hit = self._tests[key] = self._test(left)
+        self._at[cur_key] = hit
+        return hit
+
+    def _test(self, trees: list):
+        """One function of the next values: the conjunction of ``trees``."""
+        where = trees[0].where
+        chain = trees[0]
+        for tree in trees[1:]:
+            chain = Binary("&", chain, tree, where)
+        compiled = compile_tree(chain, {}, self._nxt_position)
+        if compiled is not None:
+            return lambda nxt_key: bool(compiled((), nxt_key))
+        names = self.preds[0].nxt_names
+        return lambda nxt_key: all(evaluate(tree, {}, dict(zip(names, nxt_key)))
+                                   for tree in trees)
+
+    def value(self, cur_key: tuple, nxt_key: tuple) -> bool:
+        test = self.at(cur_key)
+        return test if isinstance(test, bool) else test(nxt_key)
+
+
+def conjunctions(preds: list[Predicate]) -> list[Conjunction]:
+    """``preds`` grouped by the variables they read (first appearance order)."""
+    groups: dict[tuple, list[Predicate]] = {}
+    for pred in preds:
+        groups.setdefault((pred.cur, pred.nxt), []).append(pred)
+    return [Conjunction(group) for group in groups.values()]
 
 
 class InputSpace:

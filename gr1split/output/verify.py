@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 from gr1split.lang.spec import Spec
 from gr1split.output.graph import EdgeGraph
-from gr1split.output.predicates import InputSpace, Predicate, lowest, predicates
+from gr1split.output.predicates import InputSpace, Predicate, conjunctions, lowest, predicates
 from gr1split.output.strategy_file import (
     StrategyFile,
     load_strategy,
@@ -188,19 +188,28 @@ class _Checker:
     # -- 2. inputs
 
     def legal_inputs(self) -> list[int]:
-        """Per node, the inputs ρe allows there, as a bit set (see :class:`InputSpace`)."""
+        """Per node, the inputs ρe allows there, as a bit set (see :class:`InputSpace`).
+
+        The formulas are taken in groups that read the same variables
+        (:class:`~gr1split.output.predicates.Conjunction`), each group once
+        per distinct current projection, with only the test its current
+        values leave.
+        """
         auto, inputs = self.auto, self.inputs
         constant = inputs.every  # the formulas that read no current value
         varying = []
-        for pred in self.env_safety:
-            if not pred.cur:
-                constant &= inputs.where(pred.nxt, lambda x, pred=pred: pred.value((), x))
+        for group in conjunctions(self.env_safety):
+            if not group.cur:
+                constant &= inputs.where(group.nxt, lambda x, group=group: group.value((), x))
                 continue
-            cids, ckeys = auto.ids(pred.cur)
-            allowed = [
-                inputs.where(pred.nxt, lambda x, pred=pred, key=key: pred.value(key, x))
-                for key in ckeys
-            ]
+            cids, ckeys = auto.ids(group.cur)
+            allowed = []
+            for key in ckeys:
+                test = group.at(key)
+                if isinstance(test, bool):
+                    allowed.append(inputs.every if test else 0)
+                else:
+                    allowed.append(inputs.where(group.nxt, test))
             varying.append((cids, allowed))
         masks = [constant] * len(auto.states)
         for cids, allowed in varying:
@@ -238,34 +247,49 @@ class _Checker:
     # -- 3. safety
 
     def safety(self) -> None:
-        """Check 3: ρs on every edge; reports the first edge in node order."""
+        """Check 3: ρs on every edge; reports the first edge in node order.
+
+        The formulas that read the same variables (a gridworld's walls: one
+        formula a cell, each reading x' and y') are checked together, in one
+        pass over the edges, each distinct projection of an edge on their
+        variables tested once on them all (30x30 gridworld, 92 formulas in 3
+        groups: 0.2 s against 4.2 s a formula at a time). The violation
+        reported is the first formula, in spec order, broken on the first
+        edge that breaks one.
+        """
         auto = self.auto
-        worst = None  # (u, position in succ[u], predicate)
-        for pred in self.sys_safety:
-            cids, ckeys = auto.ids(pred.cur)
-            nids, nkeys = auto.ids(pred.nxt)
+        first = None  # (u, position in succ[u]) of the first edge found broken
+        for group in conjunctions(self.sys_safety):
+            cids, ckeys = auto.ids(group.cur)
+            nids, nkeys = auto.ids(group.nxt)
             width = len(nkeys)
             table: dict[int, bool] = {}
             found = None
             for u, vs in enumerate(auto.succ):
-                if worst is not None and u > worst[0]:
+                if first is not None and u > first[0]:
                     break
                 base = cids[u] * width
                 for pos, v in enumerate(vs):
                     key = base + nids[v]
                     holds = table.get(key)
                     if holds is None:
-                        holds = table[key] = pred.value(ckeys[cids[u]], nkeys[nids[v]])
+                        holds = table[key] = group.value(ckeys[cids[u]], nkeys[nids[v]])
                     if not holds:
                         found = (u, pos)
                         break
                 if found:
                     break
-            if found and (worst is None or found < worst[:2]):
-                worst = (*found, pred)
-        if worst is not None:
-            u, pos, pred = worst
+            if found and (first is None or found < first):
+                first = found
+        if first is not None:
+            u, pos = first
             v = auto.succ[u][pos]
+            state, successor = auto.states[u], auto.states[v]
+            pred = next(
+                pred for pred in self.sys_safety
+                if not pred.value(tuple(state[i] for i in pred.cur),
+                                  tuple(successor[i] for i in pred.nxt))
+            )
             raise Violation(
                 "safety",
                 f"the edge from {auto.show(u)} to {auto.show(v)} "

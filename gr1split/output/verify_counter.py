@@ -40,7 +40,13 @@ from dataclasses import dataclass
 
 from gr1split.lang.spec import Spec
 from gr1split.output.graph import EdgeGraph
-from gr1split.output.predicates import InputSpace, Predicate, lowest, predicates
+from gr1split.output.predicates import (
+    InputSpace,
+    Predicate,
+    conjunctions,
+    lowest,
+    predicates,
+)
 from gr1split.output.strategy_file import StrategyFile, load_strategy, read_strategy, show_state
 from gr1split.output.verify import INIT_MODES, Violation, checked
 
@@ -128,6 +134,7 @@ class _Checker:
             [False, True] if d is None else list(range(d[0], d[1] + 1)) for d in auto.domains
         ]
         self.answer_space = InputSpace(values[self.n_env:])
+        self.answer_rules = conjunctions(self.section["sys_safety"])
 
     def show_input(self, x: tuple) -> str:
         return show_state(self.auto.env_names, x, "'")
@@ -193,17 +200,26 @@ class _Checker:
     # -- 3. answers
 
     def legal_answers(self, state: tuple, x: tuple, memo: dict) -> int:
-        """The answers y' (numbers of :attr:`answer_space`) with ρs(s, x', y')."""
+        """The answers y' (numbers of :attr:`answer_space`) with ρs(s, x', y').
+
+        The sys_safety formulas go in groups that read the same variables
+        (:class:`~gr1split.output.predicates.Conjunction`), each with only
+        the test its current values leave.
+        """
         space, n_env = self.answer_space, self.n_env
         legal = space.every
-        for k, pred in enumerate(self.section["sys_safety"]):
-            cur = tuple(state[i] for i in pred.cur)
-            given = tuple(x[i] for i in pred.nxt if i < n_env)
+        for k, group in enumerate(self.answer_rules):
+            cur = tuple(state[i] for i in group.cur)
+            given = tuple(x[i] for i in group.nxt if i < n_env)  # the env's next values
             key = (k, cur, given)
             if key not in memo:
-                wanted = tuple(i - n_env for i in pred.nxt if i >= n_env)
-                memo[key] = space.where(
-                    wanted, lambda ys, pred=pred, cur=cur, given=given: pred.value(cur, given + ys))
+                test = group.at(cur)
+                if isinstance(test, bool):
+                    memo[key] = space.every if test else 0
+                else:
+                    wanted = tuple(i - n_env for i in group.nxt if i >= n_env)
+                    memo[key] = space.where(wanted,
+                                            lambda ys, test=test, given=given: test(given + ys))
             legal &= memo[key]
         return legal
 
