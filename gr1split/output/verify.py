@@ -5,9 +5,10 @@ nodes of a Mealy automaton: each node carries a full state ``s = (x, y)``, and
 ``next`` lists its successors, one per legal input (the successor's state
 carries the input ``x'`` and the system's answer ``y'``). :func:`verify`
 decides whether the automaton wins the spec's game, without the solver: it
-enumerates explicit states and evaluates the spec's formula trees with
-:func:`gr1split.lang.formula.evaluate`. Its checks, in order (the first violation
-found is the one reported):
+enumerates explicit states and evaluates the spec's formulas on them
+(:mod:`gr1split.output.predicates`: each formula compiled once, by
+:func:`gr1split.lang.formula.compile_tree`, or walked when too deep). Its
+checks, in order (the first violation found is the one reported):
 
 1. **Initial.** Every initial node satisfies θe ∧ θs. With
    ``init="forall-exists"`` every input ``x`` (in its domain) with θe(x) is the
