@@ -408,10 +408,13 @@ class Bench:
             specs[style].write_text(to_yaml(gridworld(size, density, goals, seed, style), name))
         verdicts: dict[str, bool] = {}
         for repeat in range(self.args.repeat):
-            # rotate the order so no solver always runs first (or last)
+            # rotate the order so no solver always runs first (or last), and
+            # reverse it every other repeat so none always runs right after
+            # the same one (a slow `always` run before each synth, say)
             chosen = tuple((style, solver) for style in specs for solver in self.args.solvers)
             shift = (seed + repeat) % len(chosen)
-            for style, solver in chosen[shift:] + chosen[:shift]:
+            order = chosen[shift:] + chosen[:shift]
+            for style, solver in order[::-1] if repeat % 2 else order:
                 run = self.one(series, point, size, density, goals, seed, repeat, solver,
                                specs[style], style)
                 self.runs.append(run)
