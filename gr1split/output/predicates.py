@@ -37,8 +37,7 @@ class Predicate:
         self.nxt = tuple(position[n] for n in nxt)
         self.primed = bool(nxt)
         self._memo: dict = {}
-        self._compiled = compile_tree(formula.tree, {n: k for k, n in enumerate(cur)},
-                                      {n: k for k, n in enumerate(nxt)})
+        self._compiled = None  # compiled at the first value asked (False: too deep)
         self._given: dict = {}
 
     def value(self, cur_key: tuple, nxt_key: tuple = ()) -> bool:
@@ -46,7 +45,11 @@ class Predicate:
         key = (cur_key, nxt_key)
         hit = self._memo.get(key)
         if hit is None:
-            if self._compiled is not None:
+            if self._compiled is None:
+                self._compiled = compile_tree(
+                    self.formula.tree, {n: k for k, n in enumerate(self.cur_names)},
+                    {n: k for k, n in enumerate(self.nxt_names)}) or False
+            if self._compiled:
                 hit = bool(self._compiled(cur_key, nxt_key))
             else:
                 hit = bool(evaluate(self.formula.tree, dict(zip(self.cur_names, cur_key)),
@@ -83,8 +86,9 @@ class Conjunction:
     cell, each reading x, y, x', y'); in one current state nearly all of them
     fold to TRUE (:meth:`Predicate.given`), so :meth:`at` keeps, per
     distinct current projection, only what is left for the next values, as
-    one compiled test (per-cell 24x24 gridworld, `verify`: 6.5 s, against
-    83 s for the 14x14 one with each formula evaluated on each edge).
+    one compiled test (`verify` of the per-cell 14x14 gridworld's strategy:
+    0.7 s, against 83 s with each formula evaluated on each edge; 24x24:
+    4.3-5.6 s, where the legal inputs alone had taken minutes).
     """
 
     def __init__(self, preds: list[Predicate]):
