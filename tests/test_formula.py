@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,6 +20,8 @@ from gr1split.lang.formula import (
     Unary,
     compile_tree,
     evaluate,
+    forbidden,
+    guard,
     names,
     parse,
     specialize,
@@ -300,6 +304,42 @@ def test_a_group_of_rules_keeps_only_the_tests_left():
     assert group[0].value((1,), (2,)) and not group[0].value((1,), (1,))
     assert not group[0].value((2,), (0,))
     assert len(conjunctions(rules)) == 2
+
+
+def _tree(text: str):
+    return parse(text, START)[0].tree
+
+
+def test_rules_about_one_cell_and_clauses_forbidding_one_are_recognised():
+    assert guard(_tree("(x = 3 & y = 4) -> x' = 3")) == {"x": 3, "y": 4}
+    assert guard(_tree("a & !b & 2 = x -> a'")) == {"a": True, "b": False, "x": 2}
+    for other in ("x = 1 & x = 2 -> a'", "x' = 1 -> a", "x = 1 | y = 2 -> a'", "x < 1 -> a'",
+                  "a", "!(x = 1)"):
+        assert guard(_tree(other)) is None, other
+    assert forbidden(_tree("!(x' = 1 & a' & y' = 0)")) == {"x": 1, "a": True, "y": 0}
+    for other in ("!(x = 1 & y' = 0)", "!(x' = 1 | y' = 0)", "x' != 1", "!(x' = 1 & x' = 2)"):
+        assert forbidden(_tree(other)) is None, other
+
+
+def test_a_group_with_filed_rules_has_the_values_of_its_formulas():
+    position = {"a": 0, "x": 1, "y": 2}
+    # Two groups: rules reading x, y and a', x', y' (filed by their premise,
+    # bodies that forbid values, one rule read everywhere, one FALSE in its
+    # cell), and clauses reading a', x', y' alone.
+    texts = ["x = 0 & y = 0 -> x' = 1 & y' = 0 | a'", "x = 1 & y = 0 -> !(x' = 1 & y' = 0 & a')",
+             "y = 1 & x = 1 -> FALSE & a' & x' = y'", "x = 2 & y = 2 -> !(x' = 2 & !a' & y' = 1)",
+             "x + y' != 3 | a' & x' = y", "x = 0 & y = 0 -> !(a' & x' = 0 & y' = 1)",
+             "!(a' & x' = 0 & y' = 1)", "!(x' = 2 & y' = 2 & !a')", "!(x' = 1 & y' = 1 & a')",
+             "x' != y' | a'"]
+    rules = [Predicate(parse(text, START)[0], "sys_safety", position) for text in texts]
+    groups = conjunctions(rules)
+    bools, ints = (False, True), range(3)
+    for group in groups:
+        for cur in itertools.product(*(bools if k == 0 else ints for k in group.cur)):
+            for nxt in itertools.product(*(bools if k == 0 else ints for k in group.nxt)):
+                expected = all(pred.value(cur, nxt) for pred in group.preds)
+                assert group.value(cur, nxt) == expected, (cur, nxt)
+    assert [len(g.preds) for g in groups] == [6, 4]
 
 
 def test_a_tree_too_deep_to_compile_is_evaluated_by_walking_it():

@@ -619,3 +619,59 @@ def _as_node(value, original: Node) -> Node:
             and original.value == value:
         return original
     return Const(value, original.where) if isinstance(value, bool) else Num(value, original.where)
+
+
+def guard(tree: Node) -> dict | None:
+    """The current values a rule ``premise -> body`` is about, or None.
+
+    When ``tree`` is an implication whose premise is a conjunction of
+    ``x = c`` (``c = x``, and Boolean ``b`` or ``!b``) over unprimed names,
+    each name once: ``{x: c, ...}``. The rule is TRUE in every state without
+    those values, whatever comes next (a per-cell rule of a gr1c spec is
+    about its cell alone). None for any other tree.
+    """
+    if not (isinstance(tree, Binary) and tree.op == "->"):
+        return None
+    return _fixed_values(tree.left, primed=False)
+
+
+def forbidden(tree: Node) -> dict | None:
+    """The next values a clause ``!(x' = c & ...)`` forbids together, or None.
+
+    ``{x: c, ...}`` (unprimed names as keys) when ``tree`` negates a
+    conjunction of literals of primed names, each name once, as a per-cell
+    spec writes its collision clause (one a cell); None for any other tree.
+    """
+    if not (isinstance(tree, Unary) and tree.op == "!"):
+        return None
+    return _fixed_values(tree.arg, primed=True)
+
+
+def _fixed_values(tree: Node, primed: bool) -> dict | None:
+    """{name: c} for a conjunction of literals ``x = c``, ``b``, ``!b``, each name once."""
+    values: dict = {}
+    pending = [tree]
+    while pending:
+        node = pending.pop()
+        if isinstance(node, Binary) and node.op == "&":
+            pending += [node.left, node.right]
+            continue
+        fixed = _fixed_value(node, primed)
+        if fixed is None or fixed[0] in values:
+            return None
+        values[fixed[0]] = fixed[1]
+    return values
+
+
+def _fixed_value(node: Node, primed: bool) -> tuple[str, bool | int] | None:
+    """(name, value) for a literal ``x = c`` of a name primed or not, as asked; else None."""
+    if isinstance(node, Name) and node.primed == primed:
+        return node.name, True
+    if isinstance(node, Unary) and node.op == "!" and isinstance(node.arg, Name) \
+            and node.arg.primed == primed:
+        return node.arg.name, False
+    if isinstance(node, Binary) and node.op == "=":
+        for a, b in ((node.left, node.right), (node.right, node.left)):
+            if isinstance(a, Name) and a.primed == primed and isinstance(b, (Num, Const)):
+                return a.name, b.value
+    return None

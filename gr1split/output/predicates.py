@@ -10,7 +10,16 @@ from __future__ import annotations
 
 import itertools
 
-from gr1split.lang.formula import Binary, Formula, compile_tree, evaluate, names, specialize
+from gr1split.lang.formula import (
+    Binary,
+    Formula,
+    compile_tree,
+    evaluate,
+    forbidden,
+    guard,
+    names,
+    specialize,
+)
 from gr1split.lang.spec import Spec
 
 
@@ -84,11 +93,14 @@ class Conjunction:
 
     A spec written cell by cell has hundreds of such formulas (one rule a
     cell, each reading x, y, x', y'); in one current state nearly all of them
-    fold to TRUE (:meth:`Predicate.given`), so :meth:`at` keeps, per
-    distinct current projection, only what is left for the next values, as
-    one compiled test (`verify` of the per-cell 14x14 gridworld's strategy:
-    0.7 s, against 83 s with each formula evaluated on each edge; 24x24:
-    4.3-5.6 s, where the legal inputs alone had taken minutes).
+    are TRUE whatever comes next. The rules ``x = 3 & y = 4 -> ...``
+    (:func:`~gr1split.lang.formula.guard`) are filed by the values of their
+    premise, so that only the state's own cell's are read; the others are
+    folded (:meth:`Predicate.given`). :meth:`at` keeps, per distinct current
+    projection, only what is left for the next values, as one test (see
+    :meth:`_test`). `verify` of per-cell gridworld strategies, 2026-12-21:
+    14x14, 0.7-0.9 s against 83 s with each formula evaluated on each edge;
+    30x30, 7.6-7.9 s against 12.2 s with every rule folded in every state.
     """
 
     def __init__(self, preds: list[Predicate]):
@@ -97,6 +109,21 @@ class Conjunction:
         self._nxt_position = {name: k for k, name in enumerate(preds[0].nxt_names)}
         self._at: dict = {}
         self._tests: dict = {}  # one test per distinct list of trees left, by their ids
+        # The rules ``x = c & ... -> body`` (:func:`~gr1split.lang.formula.guard`),
+        # filed by the places of their premise's names in a current key and
+        # the values there; the others are looked at in every state.
+        names = preds[0].cur_names
+        place = {name: k for k, name in enumerate(names)}
+        self._guarded: dict[tuple, dict[tuple, list[int]]] = {}
+        self._unguarded: list[int] = []
+        for k, pred in enumerate(preds):
+            fixed = guard(pred.formula.tree)
+            if fixed is None:
+                self._unguarded.append(k)
+                continue
+            places = tuple(sorted(place[name] for name in fixed))
+            values = tuple(fixed[names[at]] for at in places)
+            self._guarded.setdefault(places, {}).setdefault(values, []).append(k)
 
     def at(self, cur_key: tuple):
         """With the current values ``cur_key``: False when some formula is FALSE
@@ -105,9 +132,13 @@ class Conjunction:
         hit = self._at.get(cur_key)
         if hit is not None:
             return hit
+        about = list(self._unguarded)  # the rules that can say anything here
+        for places, filed in self._guarded.items():
+            about += filed.get(tuple(cur_key[at] for at in places), ())
+        about.sort()  # in spec order, so that the same rules give the same test
         left = []
-        for pred in self.preds:
-            tree = pred.given(cur_key)
+        for k in about:
+            tree = self.preds[k].given(cur_key)
             if tree is False:
                 left = False
                 break
@@ -126,7 +157,35 @@ class Conjunction:
         return hit
 
     def _test(self, trees: list):
-        """One function of the next values: the conjunction of ``trees``."""
+        """One function of the next values: the conjunction of ``trees``.
+
+        The clauses ``!(x' = c & ...)`` (:func:`~gr1split.lang.formula.forbidden`)
+        become sets of forbidden next values, one set lookup for them all;
+        the other trees one compiled expression.
+        """
+        names = self.preds[0].nxt_names
+        banned: dict[tuple, set] = {}
+        rest = []
+        for tree in trees:
+            values = forbidden(tree)
+            if values is None:
+                rest.append(tree)
+                continue
+            places = tuple(sorted(self._nxt_position[name] for name in values))
+            banned.setdefault(places, set()).add(tuple(values[names[at]] for at in places))
+        sets = list(banned.items())
+        others = self._compiled(rest) if rest else None
+
+        def test(nxt_key: tuple) -> bool:
+            for places, values in sets:
+                if tuple(nxt_key[at] for at in places) in values:
+                    return False
+            return others is None or others(nxt_key)
+
+        return test
+
+    def _compiled(self, trees: list):
+        """The conjunction of ``trees`` as one compiled function of the next values."""
         where = trees[0].where
         chain = trees[0]
         for tree in trees[1:]:
