@@ -652,7 +652,8 @@ def _synth_symbolic(report: Reporter, spec: str, spec_format, output, fmt: str,
     default=None,
     help="BDD backend of the symbolic check (default: cudd, falling back to autoref).",
 )
-@jobs_option("the symbolic check's memory certificate, on large strategies")
+@jobs_option("the symbolic check's memory certificate and the explicit check's "
+             "liveness searches, on large strategies")
 @click.option("-q", "--quiet", is_flag=True, help="No summary on stderr.")
 @guarded
 def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
@@ -695,7 +696,8 @@ def verify(spec, spec_format, strategy, init, is_counter, bdd, jobs, quiet):
         from gr1split.output import verify as verifier
 
         checked = verifier.read_strategy(strategy, parsed)
-        verdict = verifier.verify(parsed, checked, init=init, source=strategy)
+        verdict = verifier.verify(parsed, checked, init=init, source=strategy,
+                                  fan_out=_verifier_fan_out(jobs))
         what = "strategy"
     if verdict.ok:
         click.echo("ok")
@@ -727,7 +729,7 @@ def _verify_symbolically(parsed, spec: str, strategy: str, init: str, bdd: str |
 
 
 def _verifier_fan_out(jobs: int | None):
-    """The symbolic verifier's fan-out (see verify_symbolic): ``jobs`` forked workers."""
+    """The verifiers' fan-out (see verify_symbolic and verify): ``jobs`` forked workers."""
     from gr1split.run.pool import default_jobs
     from gr1split.run.tasks import TaskPool
 

@@ -459,6 +459,53 @@ sys_prog: ["y = 0", "y = 1", "y = 2"]
     assert_fails(verify(spec, short), "liveness", '"y = 2"')
 
 
+def test_the_searches_per_guarantee_fanned_out_give_the_same_verdicts(tmp_path, monkeypatch,
+                                                                      run_cli):
+    from gr1split.output import verify as verifier
+
+    monkeypatch.setattr(verifier, "FAN_OUT_NODES", 0)
+    spec = spec_of(tmp_path, """
+env_vars: {x: bool}
+sys_vars: {y: "0..2"}
+sys_prog: ["y = 0", "y = 1", "y = 2"]
+""")
+    cycle = [({"x": x, "y": k}, [2 * ((k + 1) % 3), 2 * ((k + 1) % 3) + 1])
+             for k in range(3) for x in (F, T)]
+    data = strategy({"x": B}, {"y": [0, 2]}, [0, 1], cycle)
+    short = copy.deepcopy(data)
+    for k in (2, 3):
+        short["nodes"][k]["next"] = [0, 1]  # y = 2 skipped
+    asked = []
+
+    def fan_out(task, items, names):
+        asked.append(list(items))
+        return [task(item) for item in reversed(items)][::-1]
+
+    for automaton in (data, short):
+        alone = verify(spec, automaton)
+        assert verify(spec, automaton, fan_out=fan_out) == alone
+    # One part, three guarantees; without y = 2 its part has two to search.
+    assert asked == [[(0, 0), (0, 1), (0, 2)], [(0, 0), (0, 1)]]
+    # A violation that only a search finds: the fair cycle 0 -> 1 -> 0 inside
+    # the part {0, 1, 2}, where y holds at node 2 alone.
+    inside = spec_of(tmp_path, FREE.replace('sys_prog: ["y"]', 'sys_prog: ["y", "x | !x"]'),
+                     "inside.yaml")
+    skips = strategy({"x": B}, {"y": B}, [0, 1],
+                     [({"x": F, "y": F}, [2, 1]), ({"x": T, "y": F}, [0, 1]),
+                      ({"x": F, "y": T}, [0, 1], 1)])
+    fanned = verify(inside, skips, fan_out=fan_out)
+    assert fanned == verify(inside, skips) and asked[-1] == [(0, 1), (0, 2)]
+    assert_fails(fanned, "liveness", "node 0", "0 -> 1 -> 0")
+    assert not verify(spec, short).ok
+    # The CLI's fan-out: two forked workers.
+    path = tmp_path / "spec.yaml"
+    for automaton, code in ((data, 0), (short, 1)):
+        (tmp_path / "s.json").write_text(json.dumps(automaton))
+        got, out, err = run_cli("verify", "-q", "-j", "2", str(path), str(tmp_path / "s.json"))
+        assert got == code, err
+        assert ('"y = 2"' in out) == (code == 1)
+
+
 def test_empty_env_prog_makes_every_cycle_fair(tmp_path):
     spec = spec_of(tmp_path, 'env_vars: {x: bool}\nsys_vars: {y: bool}\nsys_prog: ["y"]\n')
     data = strategy(

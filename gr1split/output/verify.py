@@ -75,6 +75,12 @@ class Verdict:
     initial: int
 
 
+# Nodes the liveness check's searches must cover in all before they are
+# handed to a fan-out (forking the workers costs about 0.2 s; one search of
+# the 30x30 gridworld's 92,000-node part takes about 0.5 s).
+FAN_OUT_NODES = 100_000
+
+
 class Violation(Exception):
     """The first violation a checker finds: which check failed, and how."""
 
@@ -85,14 +91,17 @@ class Violation(Exception):
 
 
 def verify(spec: Spec, data: dict | StrategyFile, init: str = "forall-exists",
-           source: str = "<strategy>") -> Verdict:
+           source: str = "<strategy>", fan_out=None) -> Verdict:
     """Check the strategy ``data`` against ``spec``; see the module doc.
 
     ``data`` is the parsed JSON, or a file :func:`read_strategy` read and
     checked against this ``spec``. A schema problem (including declarations
     that differ from the spec's) is a :class:`SpecError` at ``source``; a
     losing strategy is a Verdict with ``ok`` False and the first violation
-    in ``problem``.
+    in ``problem``. ``fan_out(task, items, names)``, when given, returns
+    ``[task(item) for item in items]``, maybe in forked workers (the CLI's
+    hands them to a :class:`gr1split.run.tasks.TaskPool`): on a large
+    automaton the liveness check's searches, one per guarantee, go there.
     """
     if init not in INIT_MODES:
         raise ValueError(f"unknown init mode {init!r}; expected one of {INIT_MODES}")
@@ -103,7 +112,7 @@ def verify(spec: Spec, data: dict | StrategyFile, init: str = "forall-exists",
         checker.initial(init)
         legal = checker.inputs_answered()
         checker.safety()
-        checker.liveness(legal)
+        checker.liveness(legal, fan_out)
     except Violation as v:
         return Verdict(False, v.problem, v.failed, len(auto.states), edges, len(auto.initial))
     return Verdict(True, None, None, len(auto.states), edges, len(auto.initial))
@@ -340,12 +349,16 @@ class _Checker:
                         row[pos] |= bit
         return labels
 
-    def liveness(self, legal: list[int]) -> None:
+    def liveness(self, legal: list[int], fan_out=None) -> None:
         """Check 4, per strongly connected part, on the legal edges.
 
         A fair cycle avoiding ψj lies in a fair strongly connected part of the
         whole graph, so only those parts are searched again, one guarantee at
-        a time, without the edges where the guarantee holds.
+        a time, without the edges where the guarantee holds. Those searches
+        are independent: with ``fan_out`` (see :func:`verify`) and at least
+        :data:`FAN_OUT_NODES` nodes to search in all, they run there, and
+        the violation reported is the same, the first in (part, guarantee)
+        order.
         """
         if not self.sys_prog:
             return  # one guarantee TRUE: holds on every edge
@@ -356,16 +369,30 @@ class _Checker:
         ]
         m = len(self.env_prog)
         graph = EdgeGraph(succ, self.edge_labels(succ), (1 << m) - 1)
-        for part, seen in graph.fair_parts(range(len(succ)), 0):
+        parts = graph.fair_parts(range(len(succ)), 0)
+        searches = [(k, m + j) for k, (part, seen) in enumerate(parts)
+                    for j in range(len(self.sys_prog)) if seen & 1 << (m + j)]
+
+        def inner_part(search: tuple[int, int]) -> list[int] | None:
+            """The first fair part of part k without guarantee bit b's edges, if any."""
+            k, bit = search
+            inner = graph.fair_parts(parts[k][0], 1 << bit)
+            return inner[0][0] if inner else None
+
+        size = sum(len(parts[k][0]) for k, _ in searches)
+        if fan_out is not None and len(searches) > 1 and size >= FAN_OUT_NODES:
+            names = [f"part {k + 1}, guarantee {bit - m + 1}" for k, bit in searches]
+            found = dict(zip(searches, fan_out(inner_part, searches, names)))
+        else:
+            found = None  # searched below, in order, up to the first violation
+        for k, (part, seen) in enumerate(parts):
             for j, goal in enumerate(self.sys_prog):
-                bit = 1 << (m + j)
                 bad = part  # ψj holds nowhere in the part: the part itself
-                if seen & bit:
-                    inner = graph.fair_parts(part, bit)
-                    if not inner:
+                if seen & 1 << (m + j):
+                    bad = found[(k, m + j)] if found is not None else inner_part((k, m + j))
+                    if bad is None:
                         continue
-                    bad = inner[0][0]
-                cycle = graph.fair_cycle(bad, bit)
+                cycle = graph.fair_cycle(bad, 1 << (m + j))
                 raise Violation("liveness", self.describe(bad, cycle, goal))
 
     def describe(self, part: list[int], cycle: list[int], goal: Predicate) -> str:
