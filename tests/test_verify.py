@@ -442,7 +442,9 @@ def test_goal_free_fair_cycle_inside_a_part_that_has_the_goal(tmp_path):
     assert_fails(verdict, "liveness", "node 0", "0 -> 1 -> 0")
 
 
-def test_every_guarantee_is_checked(tmp_path):
+def three_goals(tmp_path):
+    """A spec with three goals y = 0, 1, 2; the strategy that visits them in
+    turn, and one that skips y = 2 (from y = 1 back to y = 0)."""
     spec = spec_of(tmp_path, """
 env_vars: {x: bool}
 sys_vars: {y: "0..2"}
@@ -451,11 +453,15 @@ sys_prog: ["y = 0", "y = 1", "y = 2"]
     cycle = [({"x": x, "y": k}, [2 * ((k + 1) % 3), 2 * ((k + 1) % 3) + 1])
              for k in range(3) for x in (F, T)]
     data = strategy({"x": B}, {"y": [0, 2]}, [0, 1], cycle)
-    assert verify(spec, data).ok
-    # Skip y = 2: from y = 1 go back to y = 0.
     short = copy.deepcopy(data)
     for k in (2, 3):
         short["nodes"][k]["next"] = [0, 1]
+    return spec, data, short
+
+
+def test_every_guarantee_is_checked(tmp_path):
+    spec, data, short = three_goals(tmp_path)
+    assert verify(spec, data).ok
     assert_fails(verify(spec, short), "liveness", '"y = 2"')
 
 
@@ -464,17 +470,7 @@ def test_the_searches_per_guarantee_fanned_out_give_the_same_verdicts(tmp_path, 
     from gr1split.output import verify as verifier
 
     monkeypatch.setattr(verifier, "FAN_OUT_NODES", 0)
-    spec = spec_of(tmp_path, """
-env_vars: {x: bool}
-sys_vars: {y: "0..2"}
-sys_prog: ["y = 0", "y = 1", "y = 2"]
-""")
-    cycle = [({"x": x, "y": k}, [2 * ((k + 1) % 3), 2 * ((k + 1) % 3) + 1])
-             for k in range(3) for x in (F, T)]
-    data = strategy({"x": B}, {"y": [0, 2]}, [0, 1], cycle)
-    short = copy.deepcopy(data)
-    for k in (2, 3):
-        short["nodes"][k]["next"] = [0, 1]  # y = 2 skipped
+    spec, data, short = three_goals(tmp_path)
     asked = []
 
     def fan_out(task, items, names):
