@@ -374,7 +374,8 @@ class _Checker:
                     for j in range(len(self.sys_prog)) if seen & 1 << (m + j)]
 
         def inner_part(search: tuple[int, int]) -> list[int] | None:
-            """The first fair part of part k without guarantee bit b's edges, if any."""
+            """For (k, bit): the nodes of the first fair part of part k without the
+            edges labelled ``bit`` (a guarantee's), or None."""
             k, bit = search
             inner = graph.fair_parts(parts[k][0], 1 << bit)
             return inner[0][0] if inner else None
