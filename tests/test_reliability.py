@@ -143,6 +143,27 @@ def test_a_game_seen_running_in_a_dead_worker_counts_after_the_grace():
     assert LOST_GRACE_SECONDS <= time.monotonic() - started < LOST_GRACE_SECONDS + 4
 
 
+def test_a_game_that_ends_as_its_worker_is_found_dead_is_not_lost(monkeypatch):
+    """The race behind the flake the grace guarded: the watcher reads the board,
+    the worker finishes its game, the pool's teardown kills the worker, and
+    only then does the watcher look for the worker's process."""
+    import multiprocessing
+
+    from gr1split.run import supervise
+
+    board = supervise.Board(multiprocessing.get_context("fork"), ["chain 1", "blocking"])
+    board._cells[0], board._cells[1] = _dead_pid(), supervise.RUNNING
+    board._cells[4], board._cells[5] = _dead_pid(), supervise.DONE
+    assert "game chain 1" in board.lost()  # running, and its worker is dead
+
+    def finished_then_died(pid: int) -> bool:
+        board._cells[1] = supervise.DONE  # the game ended before the process did
+        return False
+
+    monkeypatch.setattr(supervise, "_alive", finished_then_died)
+    assert board.lost() is None
+
+
 def test_timeout_exits_3_without_orphans(big_grid, tmp_path):
     out = tmp_path / "strategy.json"
     code, stdout, stderr, workers = run_and_strike(

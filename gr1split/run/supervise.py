@@ -63,6 +63,22 @@ class Board:
     def finish(self, slot: int) -> None:
         self._cells[slot * _FIELDS + 1] = DONE
 
+    def phase(self, slot: int) -> int:
+        return self._cells[slot * _FIELDS + 1]
+
+    def lost(self) -> str | None:
+        """A game that a dead worker was playing when it died, or None.
+
+        A slot read as running in a process found dead afterwards is read
+        again: the worker may have finished the game (and the run its
+        teardown, which kills the workers) between the two reads. A dead
+        process writes no more, so the second read is final.
+        """
+        for slot, (name, pid, phase, _, _) in enumerate(self.rows()):
+            if phase == RUNNING and pid and not _alive(pid) and self.phase(slot) == RUNNING:
+                return f"the worker {self.doing} {name} (pid {pid}) died (killed, or out of memory)"
+        return None
+
     def rows(self) -> list[tuple[str, int, int, int, int]]:
         """(name, pid, phase, ring, nodes) for every game."""
         cells = self._cells[:]
@@ -104,21 +120,19 @@ def watching(board: Board, progress=None, interval: float = 0.05):
     def poll():
         dead_since = None  # when a game was first seen running in a dead worker
         while not stop.wait(interval):
-            dead = None
-            for name, pid, phase, ring, nodes in board.rows():
-                if progress is not None and phase != PENDING:
-                    progress.game(name, "done" if phase == DONE else "running", ring, nodes)
-                if dead is None and phase == RUNNING and pid and not _alive(pid):
-                    dead = (f"the worker {board.doing} {name} (pid {pid}) died "
-                            "(killed, or out of memory)")
+            if progress is not None:
+                for name, _pid, phase, ring, nodes in board.rows():
+                    if phase != PENDING:
+                        progress.game(name, "done" if phase == DONE else "running", ring, nodes)
+            dead = board.lost()
             if dead is None:
                 dead_since = None
                 continue
             # A game whose worker died never answers, and the pool would wait
-            # for it forever; but once every answer is in, the pool terminates
-            # its workers, and a game has been seen there as running in one of
-            # them (twice in thousands of runs, under load; unexplained). So a
-            # death counts only if the block is still running a grace later.
+            # for it forever. Once every answer is in, the pool terminates its
+            # workers; Board.lost reads a slot again after finding its worker
+            # dead, as the teardown may come between the two. The grace is a
+            # second guard: a death counts only if the block still runs then.
             dead_since = dead_since or time.monotonic()
             if time.monotonic() - dead_since >= LOST_GRACE_SECONDS:
                 lost.append(dead)
