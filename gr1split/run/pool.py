@@ -6,7 +6,10 @@ this module's table of built games, and only then starts the workers, which
 inherit it copy-on-write. A task is a few bytes (which game, the init mode)
 and so is its answer (verdicts, seconds, iterations); for ``synth`` the answer
 also carries the game's strategy and region as plain data (CUDD's DDDMP
-texts, :mod:`gr1split.game.bddio`), which the parent rebuilds in its own manager.
+texts, :mod:`gr1split.game.bddio`), which the parent rebuilds in its own
+manager. Such an answer goes through a file, and a worker holds SIGTERM
+back while it writes an answer, so that no teardown waits forever
+(:mod:`gr1split.run.forked`).
 
 Scheduling (DESIGN section 3): the n chain games run first, in parallel once
 they prove big enough to pay for the pool (:func:`solve_decomposed`). The
@@ -33,14 +36,13 @@ from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
-    exit_when_orphaned,
     interrupts_for_the_parent,
     watching,
 )
 
-# Games built in this process, by key, with the cancel flag and the board of
-# their run; forked workers inherit the table.
-_BUILT: dict[int, tuple[SymbolicGame, list, object, Board]] = {}
+# Games built in this process, by key, with the cancel flag, the board of
+# their run and the folder for large answers; forked workers inherit the table.
+_BUILT: dict[int, tuple[SymbolicGame, list, object, Board, str]] = {}
 
 
 # The pool's fixed cost here (importing joblib, forking, tearing down) is about
@@ -76,9 +78,12 @@ def default_jobs() -> int:
 def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     """The worker's task: play one game of a game built before the fork.
 
-    Any exception becomes a :class:`GameFailed` that names the game.
+    Any exception becomes a :class:`GameFailed` that names the game. The
+    answer is handed back as :func:`gr1split.run.forked.hand_back` says.
     """
-    game, states, cancel, board = _BUILT[key]
+    from gr1split.run.forked import hand_back
+
+    game, states, cancel, board, folder = _BUILT[key]
     board.start(slot)
     try:
         # The blocking game runs beside the chain for its verdict alone (see
@@ -89,11 +94,11 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
         if not result.won and not result.cancelled and which.target is not None:
             cancel.set()  # a chain game lost: the others' answers are not needed
         result.pack(game.manager)
+        return hand_back(result, folder)
     except Exception as exc:
         raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
     finally:
         board.finish(slot)
-    return result
 
 
 @dataclass
@@ -239,19 +244,25 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     import_joblib()
     from joblib import Parallel, delayed, parallel_config
 
+    from gr1split.outfile import scratch_folder
+    from gr1split.run.forked import start_worker, take_back
+
     context = multiprocessing.get_context("fork")
     key = id(game)
     board = Board(context, [which.name for which in chain])
-    _BUILT[key] = (game, states, context.Event(), board)
-    try:
-        with interrupts_for_the_parent(), watching(board, progress), parallel_config(
-                backend="multiprocessing", context=context,
-                initializer=functools.partial(exit_when_orphaned, os.getpid())):
-            results = Parallel(n_jobs=jobs)(
-                delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
-            )
-    finally:
-        del _BUILT[key]
+    with scratch_folder() as folder:  # for large answers
+        _BUILT[key] = (game, states, context.Event(), board, folder)
+        try:
+            with interrupts_for_the_parent(), watching(board, progress), parallel_config(
+                    backend="multiprocessing", context=context,
+                    initializer=functools.partial(start_worker, os.getpid())):
+                # One task a batch: see gr1split.run.forked.hand_back.
+                answers = Parallel(n_jobs=jobs, batch_size=1)(
+                    delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
+                )
+            results = [take_back(answer) for answer in answers]
+        finally:
+            del _BUILT[key]
     for result in results:
         result.unpack(game.bdd)
     return results

@@ -195,26 +195,6 @@ def die_with_parent() -> None:
             pass
 
 
-def exit_when_orphaned(parent: int, interval: float = 0.5) -> None:
-    """In a pool worker: exit as soon as process ``parent`` is no longer its parent.
-
-    A worker forked while the pool is torn down (the pool replaces a worker
-    that died) would otherwise wait for work forever, holding the run's
-    standard output and error open, so a pipeline never sees them close.
-    Linux's parent-death signal does not serve here: it fires when the
-    *thread* that forked the worker ends, and the pool's own thread forks the
-    replacements and ends at teardown, which would kill a worker that holds
-    the task queue's lock, and the teardown would then wait for that lock.
-    """
-
-    def watch():
-        while os.getppid() == parent:
-            time.sleep(interval)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="gr1split-orphan-watch", daemon=True).start()
-
-
 @contextmanager
 def time_limit(seconds: float | None):
     """Raise :class:`TimeLimit` in the main thread after ``seconds`` (None: no limit)."""

@@ -38,17 +38,19 @@ from contextlib import ExitStack
 
 from gr1split.errors import RunError
 from gr1split.lean_import import import_joblib
+from gr1split.outfile import scratch_folder
+from gr1split.run.forked import hand_back, start_worker, take_back
 from gr1split.run.supervise import (
     Board,
     GameFailed,
     describe_failure,
-    exit_when_orphaned,
     interrupts_for_the_parent,
     watching,
 )
 
-# Pools now running, by key: the task and the board; forked workers inherit it.
-_RUNNING: dict[int, tuple[Callable, Board]] = {}
+# Pools now running, by key: the task, the board and the folder for large
+# answers; forked workers inherit it.
+_RUNNING: dict[int, tuple[Callable, Board, str]] = {}
 
 
 class TaskPool:
@@ -95,13 +97,15 @@ class TaskPool:
             context = multiprocessing.get_context("fork")
             self._board = Board(context, [""] * self.capacity, "running")
             key = id(self._board)
-            _RUNNING[key] = (self.task, self._board)
+            folder = self._stack.enter_context(scratch_folder())  # for large answers
+            _RUNNING[key] = (self.task, self._board, folder)
             self._stack.callback(_RUNNING.pop, key)
             self._stack.enter_context(interrupts_for_the_parent())
             self._stack.enter_context(parallel_config(
                 backend="multiprocessing", context=context,
-                initializer=functools.partial(exit_when_orphaned, os.getpid())))
-            self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs))
+                initializer=functools.partial(start_worker, os.getpid())))
+            # One task a batch: see gr1split.run.forked.hand_back.
+            self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs, batch_size=1))
 
     def __exit__(self, *exc) -> None:
         self._stack.close()
@@ -122,8 +126,9 @@ class TaskPool:
         board = self._board
         board.names[:len(names)] = names  # read by the watcher, in this process
         with watching(board):
-            return self._parallel(delayed(_in_worker)(id(board), slot, name, item)
-                                  for slot, (name, item) in enumerate(zip(names, items)))
+            answers = self._parallel(delayed(_in_worker)(id(board), slot, name, item)
+                                     for slot, (name, item) in enumerate(zip(names, items)))
+        return [take_back(answer) for answer in answers]
 
     def _on_cluster(self, items: list, names: list[str]) -> list:
         from gr1split.run.cluster import ATTEMPTS, ClusterError, _distributed
@@ -148,10 +153,10 @@ class TaskPool:
 
 
 def _in_worker(key: int, slot: int, name: str, item):
-    task, board = _RUNNING[key]
+    task, board, folder = _RUNNING[key]
     board.start(slot)
     try:
-        return task(item)
+        return hand_back(task(item), folder)
     except Exception as exc:
         raise GameFailed(f"{name} failed in a worker: {describe_failure(exc)}") from None
     finally:

@@ -1,0 +1,151 @@
+"""What a worker of a forked joblib pool does around its tasks, so that no teardown hangs.
+
+Both pools (the decomposed games, :mod:`gr1split.run.pool`, and
+:class:`gr1split.run.tasks.TaskPool`) are joblib's ``multiprocessing``
+backend, that is Python's ``multiprocessing.pool.Pool``: tasks and answers
+travel through two pipes, and the answer pipe has a lock shared by every
+process that writes to it. The pool is torn down after every run, and at
+once when a task fails, a worker is lost, the time limit strikes or Ctrl-C
+comes. Two things made that teardown wait forever (both reproduced,
+tests/test_forked.py):
+
+- A worker writing a large answer holds the answer pipe's lock while the
+  pipe is full. Once the teardown has begun the pool stops reading answers,
+  and the parent must write its own end mark under that lock before it
+  terminates the workers: it waits for the lock forever. So an answer that
+  pickles to over :data:`SPILL_BYTES` goes through a file (:func:`hand_back`,
+  :func:`take_back`) and the pipe carries its name; a pipe holds 64 KiB,
+  the small answers of 128 workers.
+- The teardown terminates the workers with SIGTERM. A worker killed while
+  it writes its answer, even a small one, never releases the lock, and the
+  pool's task thread, which writes its own end mark under it after the
+  workers are gone, waits for it forever (a test that fails a game in the
+  pool hung so in a clean clone, 2026-12-21; in a loop, after 13 to 597
+  runs). So a worker blocks SIGTERM from the moment its task's answer
+  is ready (:func:`hand_back`) until the pool has written it and let the
+  answer go: a SIGTERM that comes meanwhile waits, and kills the worker
+  once the lock is free. Everywhere else SIGTERM kills at once, as before,
+  even in the middle of a long CUDD operation. (A Python handler that
+  raised ``SystemExit`` was tried first: it can run between the lock's
+  acquisition and the ``try`` that releases it, and joblib turns a
+  ``SystemExit`` raised in its own code around a task into an answer.)
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import pickle
+import signal
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from gr1split.outfile import write_scratch
+
+# Answers that pickle to more than this many bytes go through a file.
+SPILL_BYTES = 512
+# How often a worker's watch thread checks that the parent still runs and
+# that no SIGTERM waits too long.
+WATCH_SECONDS = 0.25
+# How long a SIGTERM may wait for an answer's write before the watch thread
+# ends the worker anyway (a write that cannot end: the pipe's reader gone).
+SIGTERM_WAIT_SECONDS = 2.0
+
+_TERM = {signal.SIGTERM}
+# Numbers for the files of one worker's large answers.
+_ANSWERS = itertools.count()
+
+
+def start_worker(parent: int) -> None:
+    """A pool worker's initializer: its watch thread (:func:`_watch`).
+
+    The thread is started with SIGTERM blocked, and keeps it blocked, so
+    that the signal always goes to the main thread, which blocks it only
+    while its answer is written.
+    """
+    signal.pthread_sigmask(signal.SIG_BLOCK, _TERM)
+    try:
+        threading.Thread(target=_watch, args=(parent,), name="gr1split-worker-watch",
+                         daemon=True).start()
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERM)
+
+
+def _watch(parent: int) -> None:
+    """The worker's second thread: it ends the worker once orphaned, or once a SIGTERM waits long.
+
+    A worker forked while the pool is torn down (the pool replaces a worker
+    that died) would otherwise wait for work forever once its parent is
+    gone, holding the run's standard output and error open, so a pipeline
+    never sees them close. Linux's parent-death signal does not serve here:
+    it fires when the *thread* that forked the worker ends, and the pool's
+    own thread forks the replacements and ends at teardown. A SIGTERM held
+    back over :data:`SIGTERM_WAIT_SECONDS` means an answer's write that
+    does not end (the pipe's reader gone); the worker ends then too.
+    """
+    waiting_since = None
+    while os.getppid() == parent:
+        time.sleep(WATCH_SECONDS)
+        if signal.SIGTERM not in signal.sigpending():
+            waiting_since = None
+        elif waiting_since is None:
+            waiting_since = time.monotonic()
+        elif time.monotonic() - waiting_since >= SIGTERM_WAIT_SECONDS:
+            os._exit(128 + signal.SIGTERM)
+    os._exit(1)
+
+
+@dataclass(frozen=True)
+class _Spilled:
+    """An answer written to a file, by its path."""
+
+    path: str
+
+
+class _Answer:
+    """A task's answer on its way through the pool's pipe, with SIGTERM blocked meanwhile.
+
+    It pickles as its payload, so the parent never holds one; in the worker
+    it dies as soon as the pool has written it, and lets SIGTERM through.
+    """
+
+    def __init__(self, payload):
+        self.payload = payload
+        signal.pthread_sigmask(signal.SIG_BLOCK, _TERM)
+
+    def __reduce__(self):
+        return _payload, (self.payload,)
+
+    def __del__(self):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERM)
+
+
+def _payload(payload):
+    return payload
+
+
+def hand_back(answer, folder: str) -> _Answer:
+    """In a worker, a task's last step: ``answer``, or the file it is written to when large.
+
+    From here SIGTERM waits until the pool has written the answer. So the
+    pools give joblib one task a batch (``batch_size=1``): in a batch of
+    several, the batch's next task would run with SIGTERM blocked.
+    """
+    data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
+    if len(data) <= SPILL_BYTES:
+        return _Answer(answer)
+    path = os.path.join(folder, f"{os.getpid()}-{next(_ANSWERS)}.pickle")
+    write_scratch(path, data)
+    return _Answer(_Spilled(path))
+
+
+def take_back(answer):
+    """In the parent: the answer a worker handed back (its file read and removed)."""
+    if not isinstance(answer, _Spilled):
+        return answer
+    path = Path(answer.path)
+    data = path.read_bytes()
+    os.unlink(path)
+    return pickle.loads(data)
