@@ -2,8 +2,9 @@
 
 Each signal test forks a process that sets itself up as a pool worker does
 and then takes SIGTERM where a worker may take it; the parent reads how it
-ended and whether a lock it held was let go. The last two run a pool's
-failures in a loop in a subprocess, which hung before the module's fixes.
+ended and whether a lock it held was let go. Two tests run a pool's
+failures in a loop in a subprocess (with a timeout): both loops hung before
+the module's fixes.
 """
 
 from __future__ import annotations
