@@ -76,6 +76,23 @@ def test_the_watch_thread_ends_a_worker_whose_sigterm_waits_too_long():
     assert time.monotonic() - started < forked.SIGTERM_WAIT_SECONDS + 5
 
 
+def _failing_lets_go(blocked):
+    def term_blocked():
+        return signal.SIGTERM in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+
+    failure = forked.failing(RuntimeError("injected"))
+    received = pickle.loads(pickle.dumps(failure))  # what the parent gets
+    blocked[:3] = [term_blocked(), received.sigterm_held is None, str(received) == "injected"]
+    del failure
+    blocked[3] = term_blocked()
+
+
+def test_a_failing_tasks_exception_holds_sigterm_until_it_is_let_go():
+    blocked = FORK.Array("b", 4)
+    assert _end_of(_failing_lets_go, blocked) == 0
+    assert list(blocked) == [1, 1, 1, 0]
+
+
 def _orphaned(parent):
     forked.start_worker(parent)
     time.sleep(10)

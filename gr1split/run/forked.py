@@ -22,10 +22,11 @@ tests/test_forked.py):
   workers are gone, waits for it forever (a test that fails a game in the
   pool hung so in a clean clone, 2026-12-21; in a loop, after 13 to 597
   runs). So a worker blocks SIGTERM from the moment its task's answer
-  is ready (:func:`hand_back`) until the pool has written it and let the
-  answer go: a SIGTERM that comes meanwhile waits, and kills the worker
-  once the lock is free. Everywhere else SIGTERM kills at once, as before,
-  even in the middle of a long CUDD operation. (A Python handler that
+  is ready (:func:`hand_back`), or its exception (:func:`failing`), until
+  the pool has written it and let it go: a SIGTERM that comes meanwhile
+  waits, and kills the worker once the lock is free. Everywhere else
+  SIGTERM kills at once, as before, even in the middle of a long CUDD
+  operation. (A Python handler that
   raised ``SystemExit`` was tried first: it can run between the lock's
   acquisition and the ``try`` that releases it, and joblib turns a
   ``SystemExit`` raised in its own code around a task into an answer.)
@@ -104,11 +105,13 @@ class _Spilled:
     path: str
 
 
-class _Answer:
-    """A task's answer on its way through the pool's pipe, with SIGTERM blocked meanwhile.
+class _SigtermHeld:
+    """SIGTERM blocked from this object's making until it dies; it pickles as its payload.
 
-    It pickles as its payload, so the parent never holds one; in the worker
-    it dies as soon as the pool has written it, and lets SIGTERM through.
+    In a worker it is a task's answer (or rides on its exception) on the
+    way through the pool's pipe: the pool drops it as soon as it has
+    written it, and SIGTERM comes through again. The parent only ever
+    receives the payload.
     """
 
     def __init__(self, payload):
@@ -126,7 +129,7 @@ def _payload(payload):
     return payload
 
 
-def hand_back(answer, folder: str) -> _Answer:
+def hand_back(answer, folder: str) -> _SigtermHeld:
     """In a worker, a task's last step: ``answer``, or the file it is written to when large.
 
     From here SIGTERM waits until the pool has written the answer. So the
@@ -135,10 +138,21 @@ def hand_back(answer, folder: str) -> _Answer:
     """
     data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
     if len(data) <= SPILL_BYTES:
-        return _Answer(answer)
+        return _SigtermHeld(answer)
     path = os.path.join(folder, f"{os.getpid()}-{next(_ANSWERS)}.pickle")
     write_scratch(path, data)
-    return _Answer(_Spilled(path))
+    return _SigtermHeld(_Spilled(path))
+
+
+def failing(exc: BaseException) -> BaseException:
+    """In a worker, a failing task's last step: ``exc``, with SIGTERM held until it is written.
+
+    The pool writes the exception as it writes an answer; the exception
+    carries the hold (an attribute that reaches the parent as None) and
+    drops it when the pool lets the exception go.
+    """
+    exc.sigterm_held = _SigtermHeld(None)
+    return exc
 
 
 def take_back(answer):

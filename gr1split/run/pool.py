@@ -81,7 +81,7 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     Any exception becomes a :class:`GameFailed` that names the game. The
     answer is handed back as :func:`gr1split.run.forked.hand_back` says.
     """
-    from gr1split.run.forked import hand_back
+    from gr1split.run.forked import failing, hand_back
 
     game, states, cancel, board, folder = _BUILT[key]
     board.start(slot)
@@ -96,7 +96,8 @@ def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
         result.pack(game.manager)
         return hand_back(result, folder)
     except Exception as exc:
-        raise GameFailed(f"game {which.name} failed in a worker: {describe_failure(exc)}") from None
+        raise failing(GameFailed(f"game {which.name} failed in a worker: "
+                                 f"{describe_failure(exc)}")) from None
     finally:
         board.finish(slot)
 

@@ -39,7 +39,7 @@ from contextlib import ExitStack
 from gr1split.errors import RunError
 from gr1split.lean_import import import_joblib
 from gr1split.outfile import scratch_folder
-from gr1split.run.forked import hand_back, start_worker, take_back
+from gr1split.run.forked import failing, hand_back, start_worker, take_back
 from gr1split.run.supervise import (
     Board,
     GameFailed,
@@ -158,7 +158,7 @@ def _in_worker(key: int, slot: int, name: str, item):
     try:
         return hand_back(task(item), folder)
     except Exception as exc:
-        raise GameFailed(f"{name} failed in a worker: {describe_failure(exc)}") from None
+        raise failing(GameFailed(f"{name} failed in a worker: {describe_failure(exc)}")) from None
     finally:
         board.finish(slot)
 
