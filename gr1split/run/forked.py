@@ -26,10 +26,10 @@ tests/test_forked.py):
   the pool has written it and let it go: a SIGTERM that comes meanwhile
   waits, and kills the worker once the lock is free. Everywhere else
   SIGTERM kills at once, as before, even in the middle of a long CUDD
-  operation. (A Python handler that
-  raised ``SystemExit`` was tried first: it can run between the lock's
-  acquisition and the ``try`` that releases it, and joblib turns a
-  ``SystemExit`` raised in its own code around a task into an answer.)
+  operation. (A Python handler that raised ``SystemExit`` was tried
+  first: it can run between the lock's acquisition and the ``try`` that
+  releases it, and joblib turns a ``SystemExit`` raised in its own code
+  around a task into an answer.)
 """
 
 from __future__ import annotations
