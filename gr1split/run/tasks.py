@@ -17,7 +17,9 @@ fixpoints (one per memory value), and any batch of independent checks can.
   game in a table of its own module): only items and answers are pickled,
   and ``task`` may be any callable. A worker that dies ends the run with
   :class:`gr1split.run.supervise.WorkerLost`, a task that raises with
-  :class:`GameFailed` naming the item (both exit 3).
+  :class:`GameFailed` naming the item (both exit 3). Answers and failures come back as
+  :mod:`gr1split.run.forked` says (large ones through files, each written
+  with SIGTERM held), so that no teardown of the pool hangs.
 - ``scheduler``: on that ``dask.distributed`` cluster (:mod:`gr1split.run.cluster`
   for the connection and its errors), one Dask task an item. A remote worker
   shares no memory with this process: ``task`` must be picklable by
