@@ -34,6 +34,7 @@ tests/test_forked.py):
 
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 import pickle
@@ -43,7 +44,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from gr1split.lean_import import import_joblib
 from gr1split.outfile import write_scratch
+from gr1split.run.supervise import Board, GameFailed, describe_failure
 
 # Answers that pickle to more than this many bytes go through a file.
 SPILL_BYTES = 512
@@ -72,6 +75,46 @@ def start_worker(parent: int) -> None:
                          daemon=True).start()
     finally:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERM)
+
+
+def joblib_settings(context):
+    """joblib's settings for a pool of workers forked by ``context`` that run as this module says.
+
+    Use with :func:`joblib_pool` inside the returned ``parallel_config``.
+    """
+    import_joblib()
+    from joblib import parallel_config
+
+    return parallel_config(backend="multiprocessing", context=context,
+                           initializer=functools.partial(start_worker, os.getpid()))
+
+
+def joblib_pool(jobs: int):
+    """A joblib ``Parallel`` of ``jobs`` workers, one task a batch.
+
+    In a batch of several, the batch's next task would run with SIGTERM
+    blocked, from the moment the previous task's answer is ready
+    (:func:`hand_back`).
+    """
+    import_joblib()
+    from joblib import Parallel
+
+    return Parallel(n_jobs=jobs, batch_size=1)
+
+
+def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
+    """In a worker, one task: ``work()`` with its slot of ``board`` marked, its answer handed back.
+
+    Any exception becomes a :class:`GameFailed` that names ``what``, with
+    SIGTERM held until the pool has written it (:func:`failing`).
+    """
+    board.start(slot)
+    try:
+        return hand_back(work(), folder)
+    except Exception as exc:
+        raise failing(GameFailed(f"{what} failed in a worker: {describe_failure(exc)}")) from None
+    finally:
+        board.finish(slot)
 
 
 def _watch(parent: int) -> None:
@@ -132,9 +175,8 @@ def _payload(payload):
 def hand_back(answer, folder: str) -> _SigtermHeld:
     """In a worker, a task's last step: ``answer``, or the file it is written to when large.
 
-    From here SIGTERM waits until the pool has written the answer. So the
-    pools give joblib one task a batch (``batch_size=1``): in a batch of
-    several, the batch's next task would run with SIGTERM blocked.
+    From here SIGTERM waits until the pool has written the answer (so one
+    task a batch: :func:`joblib_pool`).
     """
     data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
     if len(data) <= SPILL_BYTES:

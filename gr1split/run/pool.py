@@ -23,7 +23,6 @@ the last one to start is a short one.
 
 from __future__ import annotations
 
-import functools
 import os
 import time
 from dataclasses import dataclass, field
@@ -32,13 +31,7 @@ from gr1split.game.decompose import GameResult, GameSpec, play, state_distance
 from gr1split.game.encode import SymbolicGame
 from gr1split.lean_import import import_joblib
 from gr1split.run.progress import NoProgress
-from gr1split.run.supervise import (
-    Board,
-    GameFailed,
-    describe_failure,
-    interrupts_for_the_parent,
-    watching,
-)
+from gr1split.run.supervise import Board, interrupts_for_the_parent, watching
 
 # Games built in this process, by key, with the cancel flag, the board of
 # their run and the folder for large answers; forked workers inherit the table.
@@ -78,28 +71,25 @@ def default_jobs() -> int:
 def _run(key: int, slot: int, which: GameSpec, strategy: bool) -> GameResult:
     """The worker's task: play one game of a game built before the fork.
 
-    Any exception becomes a :class:`GameFailed` that names the game. The
-    answer is handed back as :func:`gr1split.run.forked.hand_back` says.
+    Any exception becomes a :class:`GameFailed` that names the game; the
+    answer is handed back as :func:`gr1split.run.forked.answer_in_worker` says.
     """
-    from gr1split.run.forked import failing, hand_back
+    from gr1split.run.forked import answer_in_worker
 
     game, states, cancel, board, folder = _BUILT[key]
-    board.start(slot)
-    try:
+
+    def play_it() -> GameResult:
         # The blocking game runs beside the chain for its verdict alone (see
         # solve_decomposed); the strategy is built only if the chain fails.
-        strategy = strategy and which.target is not None
-        result = play(game, states, which, strategy=strategy, cancelled=cancel.is_set,
+        build = strategy and which.target is not None
+        result = play(game, states, which, strategy=build, cancelled=cancel.is_set,
                       on_ring=lambda ring: board.ring(slot, ring, game.manager.recent_node_count()))
         if not result.won and not result.cancelled and which.target is not None:
             cancel.set()  # a chain game lost: the others' answers are not needed
         result.pack(game.manager)
-        return hand_back(result, folder)
-    except Exception as exc:
-        raise failing(GameFailed(f"game {which.name} failed in a worker: "
-                                 f"{describe_failure(exc)}")) from None
-    finally:
-        board.finish(slot)
+        return result
+
+    return answer_in_worker(board, slot, folder, f"game {which.name}", play_it)
 
 
 @dataclass
@@ -243,10 +233,10 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     import multiprocessing  # here, not at start-up: most checks never start a pool
 
     import_joblib()
-    from joblib import Parallel, delayed, parallel_config
+    from joblib import delayed
 
     from gr1split.outfile import scratch_folder
-    from gr1split.run.forked import start_worker, take_back
+    from gr1split.run.forked import joblib_pool, joblib_settings, take_back
 
     context = multiprocessing.get_context("fork")
     key = id(game)
@@ -254,11 +244,9 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
     with scratch_folder() as folder:  # for large answers
         _BUILT[key] = (game, states, context.Event(), board, folder)
         try:
-            with interrupts_for_the_parent(), watching(board, progress), parallel_config(
-                    backend="multiprocessing", context=context,
-                    initializer=functools.partial(start_worker, os.getpid())):
-                # One task a batch: see gr1split.run.forked.hand_back.
-                answers = Parallel(n_jobs=jobs, batch_size=1)(
+            with interrupts_for_the_parent(), watching(board, progress), \
+                    joblib_settings(context):
+                answers = joblib_pool(jobs)(
                     delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
                 )
             results = [take_back(answer) for answer in answers]

@@ -34,21 +34,13 @@ from __future__ import annotations
 
 import functools
 import multiprocessing
-import os
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 
 from gr1split.errors import RunError
-from gr1split.lean_import import import_joblib
 from gr1split.outfile import scratch_folder
-from gr1split.run.forked import failing, hand_back, start_worker, take_back
-from gr1split.run.supervise import (
-    Board,
-    GameFailed,
-    describe_failure,
-    interrupts_for_the_parent,
-    watching,
-)
+from gr1split.run.forked import answer_in_worker, joblib_pool, joblib_settings, take_back
+from gr1split.run.supervise import Board, describe_failure, interrupts_for_the_parent, watching
 
 # Pools now running, by key: the task, the board and the folder for large
 # answers; forked workers inherit it.
@@ -93,9 +85,6 @@ class TaskPool:
                 raise ClusterError(f"the Dask scheduler at {self.scheduler} has no worker "
                                    f"(waited {WORKER_WAIT_SECONDS:g} s): {exc}") from None
         elif self.jobs > 1:
-            import_joblib()
-            from joblib import Parallel, parallel_config
-
             context = multiprocessing.get_context("fork")
             self._board = Board(context, [""] * self.capacity, "running")
             key = id(self._board)
@@ -103,11 +92,8 @@ class TaskPool:
             _RUNNING[key] = (self.task, self._board, folder)
             self._stack.callback(_RUNNING.pop, key)
             self._stack.enter_context(interrupts_for_the_parent())
-            self._stack.enter_context(parallel_config(
-                backend="multiprocessing", context=context,
-                initializer=functools.partial(start_worker, os.getpid())))
-            # One task a batch: see gr1split.run.forked.hand_back.
-            self._parallel = self._stack.enter_context(Parallel(n_jobs=self.jobs, batch_size=1))
+            self._stack.enter_context(joblib_settings(context))
+            self._parallel = self._stack.enter_context(joblib_pool(self.jobs))
 
     def __exit__(self, *exc) -> None:
         self._stack.close()
@@ -156,13 +142,7 @@ class TaskPool:
 
 def _in_worker(key: int, slot: int, name: str, item):
     task, board, folder = _RUNNING[key]
-    board.start(slot)
-    try:
-        return hand_back(task(item), folder)
-    except Exception as exc:
-        raise failing(GameFailed(f"{name} failed in a worker: {describe_failure(exc)}")) from None
-    finally:
-        board.finish(slot)
+    return answer_in_worker(board, slot, folder, name, functools.partial(task, item))
 
 
 def _close(client) -> None:
