@@ -8,7 +8,9 @@ backends (CUDD's DDDMP texts, dd.autoref's node tables).
 
 from __future__ import annotations
 
+import gc
 import pickle
+import weakref
 
 import pytest
 from hypothesis import given, settings
@@ -124,22 +126,55 @@ def test_post_order_takes_the_high_child_first_when_asked(backend):
         assert [bdd.var_at_level(level) for level in levels] == [first, *{"b", "c"} - {first}, "a"]
 
 
-def test_a_load_that_cudd_refuses_is_out_of_memory(monkeypatch):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_fold_leaves_no_cycle_that_keeps_the_manager(backend):
+    """Dropping a fold frees it (and the manager it holds) at once, the cycle collector off.
+
+    A fold that held itself (a recursive closure) would keep the manager
+    alive until a collection, which frees a cycle's objects in any order: a
+    CUDD manager freed before its BDDs makes dd raise where that collection
+    happens to run (in joblib's collect before it forks, once).
+    """
+    manager = manager_with(backend, NAMES)
+    bdd = manager.bdd
+    fold = manager.post_order(lambda level, low, high: 2 * level + 2, 0)
+    fold(bdd.ite(bdd.var("a"), bdd.var("b"), ~bdd.var("c")))
+    # The fold holds the manager (dd.cudd's allows no weak reference).
+    gone = weakref.ref(fold)
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        del fold, bdd, manager
+        assert gone() is None
+    finally:
+        if enabled:
+            gc.enable()
+
+
+class _RefusingLoads:
+    """A manager whose DDDMP load fails as dd's does when CUDD returns NULL.
+
+    At module level: a class made inside a test is a reference cycle, which
+    would hold the manager until the cycle collector frees the two in any
+    order (and a manager freed before its BDDs makes dd raise).
+    """
+
+    def __init__(self, bdd):
+        self._bdd = bdd
+
+    def __getattr__(self, name):
+        return getattr(self._bdd, name)
+
+    def load(self, path):
+        raise RuntimeError("failed to load DDDMP file.")
+
+
+def test_a_load_that_cudd_refuses_is_out_of_memory():
     """dd's DDDMP loader raises RuntimeError when CUDD returns NULL (no node could be made)."""
     if "cudd" not in BACKENDS:
         pytest.skip("dd.cudd is not available")
     there, here = manager_with("cudd", NAMES), manager_with("cudd", NAMES)
     table = export(there, [there.bdd.add_expr(r"a /\ b")])
-
-    class Refusing:
-        """The manager, but its DDDMP load fails as dd's does when CUDD returns NULL."""
-
-        def __getattr__(self, name):
-            return getattr(here.bdd, name)
-
-        def load(self, path):
-            raise RuntimeError("failed to load DDDMP file.")
-
     with pytest.raises(MemoryError):
-        restore(Refusing(), table)
+        restore(_RefusingLoads(here.bdd), table)
     assert here.bdd.configure()["reordering"] is False  # as it was before the load

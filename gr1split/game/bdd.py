@@ -146,18 +146,25 @@ class Manager:
         done = {true_id | 1: true_value ^ (true_id & 1)}  # by node: the id, low bit set
         get = done.get
 
-        def value(u) -> int:
+        # The recursion passes the function to itself: a closure that named
+        # itself would be a reference cycle, which would keep the manager alive
+        # until Python's cycle collector runs, and free it there in any order
+        # with the BDDs of the same cycle.
+        def visit(u, visit) -> int:
             k = edge_id(u)
             found = get(k | 1)
             if found is None:
                 level, low, high = succ(u)  # the regular node's children, either polarity
                 if high_first:
-                    high = value(high)
-                    found = done[k | 1] = on_node(level, value(low), high)
+                    high = visit(high, visit)
+                    found = done[k | 1] = on_node(level, visit(low, visit), high)
                 else:
-                    low = value(low)
-                    found = done[k | 1] = on_node(level, low, value(high))
+                    low = visit(low, visit)
+                    found = done[k | 1] = on_node(level, low, visit(high, visit))
             return found ^ (k & 1)
+
+        def value(u) -> int:
+            return visit(u, visit)
 
         return value
 
