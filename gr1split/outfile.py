@@ -26,7 +26,8 @@ file untouched. An operating-system failure becomes an :class:`OutputError`,
 Scratch files, for a library that reads and writes only files (``dd``'s
 DDDMP texts, :mod:`gr1split.game.bddio`), go into a private temporary folder
 (:func:`scratch_folder`, :func:`write_scratch`) that is removed, with them,
-when the work is done; no output path is involved.
+when the work is done (a pool's workers make theirs inside the pool's own
+folder, :func:`scratch_inside`); no output path is involved.
 """
 
 from __future__ import annotations
@@ -102,6 +103,11 @@ def write_output(path: str | os.PathLike | None, data: str | bytes) -> None:
         stream.write(data)
 
 
+# Where scratch_folder makes its folders: None for the system's temporary
+# folder; inside a pool's folder while a worker runs a task (scratch_inside).
+_scratch_parent: str | None = None
+
+
 @contextmanager
 def scratch_folder() -> Iterator[str]:
     """A private temporary folder for scratch files, removed with them on exit.
@@ -109,8 +115,25 @@ def scratch_folder() -> Iterator[str]:
     A folder that cannot be made or removed is an :class:`OutputError`.
     """
     with _reported("a temporary folder"):
-        with tempfile.TemporaryDirectory(prefix="gr1split-") as folder:
+        with tempfile.TemporaryDirectory(prefix="gr1split-", dir=_scratch_parent) as folder:
             yield folder
+
+
+@contextmanager
+def scratch_inside(folder: str) -> Iterator[None]:
+    """Make :func:`scratch_folder` put its folders inside ``folder`` meanwhile.
+
+    A pool's worker runs its tasks so, inside the folder the parent made for
+    the pool: a worker killed in the middle of a task (the pool's teardown
+    terminates them) leaves its scratch files there, and the parent removes
+    them with that folder.
+    """
+    global _scratch_parent
+    before, _scratch_parent = _scratch_parent, folder
+    try:
+        yield
+    finally:
+        _scratch_parent = before
 
 
 def write_scratch(path: str, data: bytes) -> None:

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import os
 import signal
+import tempfile
 
 import pytest
 
 import gr1split
 from gr1split.cli import _verifier_fan_out
+from gr1split.outfile import scratch_folder, write_scratch
 from gr1split.output import symbolic_verify
 from gr1split.output.controller_file import load_controller
 from gr1split.output.symbolic import write_symbolic
@@ -61,6 +63,29 @@ def test_a_worker_that_dies_stops_the_map():
     with pytest.raises(WorkerLost, match=r"the worker running value 1 \(pid \d+\) died"):
         with TaskPool(task, jobs=2, capacity=2) as pool:
             pool.map([0, 1], names=["value 0", "value 1"])
+
+
+def test_a_worker_killed_in_a_task_leaves_no_scratch_folder(tmp_path, monkeypatch):
+    """A task's scratch folders lie inside the pool's, which the parent removes.
+
+    A worker terminated in the middle of a task (the teardown's SIGTERM, the
+    kernel's SIGKILL) runs no cleanup of its own.
+    """
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temporary))
+
+    def task(k: int) -> int:
+        with scratch_folder() as folder:
+            write_scratch(os.path.join(folder, "root.dddmp"), b"half a file")
+            if k == 1:
+                os.kill(os.getpid(), signal.SIGKILL)
+        return k
+
+    with pytest.raises(WorkerLost):
+        with TaskPool(task, jobs=2, capacity=2) as pool:
+            pool.map([0, 1], names=["value 0", "value 1"])
+    assert list(temporary.iterdir()) == []
 
 
 def strategy_file(tmp_path, name: str, broken=None):

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gr1split.lean_import import import_joblib
-from gr1split.outfile import write_scratch
+from gr1split.outfile import scratch_inside, write_scratch
 from gr1split.run.supervise import Board, GameFailed, describe_failure
 
 # Answers that pickle to more than this many bytes go through a file.
@@ -106,11 +106,15 @@ def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
     """In a worker, one task: ``work()`` with its slot of ``board`` marked, its answer handed back.
 
     Any exception becomes a :class:`GameFailed` that names ``what``, with
-    SIGTERM held until the pool has written it (:func:`failing`).
+    SIGTERM held until the pool has written it (:func:`failing`). The
+    task's scratch folders go inside ``folder``, the pool's, which the parent
+    removes: a worker terminated in the middle of a task leaves none behind.
     """
     board.start(slot)
     try:
-        return hand_back(work(), folder)
+        with scratch_inside(folder):
+            answer = work()
+        return hand_back(answer, folder)
     except Exception as exc:
         raise failing(GameFailed(f"{what} failed in a worker: {describe_failure(exc)}")) from None
     finally:
