@@ -126,3 +126,26 @@ def test_never_and_always_ignore_the_growth():
         manager.baseline_nodes = 0
         manager.watch()
         assert manager.reordering is on
+
+
+def test_auto_counts_the_rings_the_general_solver_holds_as_results(monkeypatch):
+    """auto's growth is measured from each goal's start in the general solver.
+
+    It keeps every goal's rings for the next Z iteration while it solves
+    the next goal; those rings are results, not a game outgrowing its
+    encoding. On the 14x14 gridworld (six goals, monolithic) they take the
+    live nodes past 1.5x the encoding, which no single goal's fixpoint does.
+    """
+    monkeypatch.setattr(bdd_module, "AUTO_REORDER_NODES", 0)
+    monkeypatch.setattr(bdd_module, "AUTO_REORDER_GROWTH", 1.5)
+    fired = []
+    switch = bdd_module.Manager.set_reordering
+
+    def recorded(self, enabled):
+        fired.append(enabled)
+        switch(self, enabled)
+
+    monkeypatch.setattr(bdd_module.Manager, "set_reordering", recorded)
+    spec = gr1split.load_spec(SPECS / "grid_14x14_n6.yaml")
+    assert gr1split.check(spec, method="monolithic", reorder="auto", vacuity=False).realizable
+    assert fired == [False]  # set once, off, when the manager was made

@@ -230,9 +230,15 @@ class Manager:
         A decomposed synthesis keeps each game's strategy while the next games
         run (24x24 gridworld: 140,000 live nodes by the last game against
         16,000 encoded); that is no sign that a game outgrows its encoding,
-        and sifting for it made the run 1.6x slower.
+        and sifting for it made the run 1.6x slower. The general solver keeps
+        every goal's rings, for the next Z iteration's bounds, while it
+        solves the next goal: on the arithmetic gridworlds (20x20 to 30x30)
+        they pass twice the encoding, and sifting for them made the
+        monolithic check 1.15-1.33x slower. (Only while "auto" may still
+        switch sifting on: the count costs up to a millisecond.)
         """
-        self.baseline_nodes = self.node_count()
+        if self.reorder == "auto" and not self.reordering and self.backend == "cudd":
+            self.baseline_nodes = self.node_count()
 
     def auto_reorder_limit(self) -> int:
         """Live nodes past which "auto" switches dynamic reordering on."""

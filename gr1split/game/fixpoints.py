@@ -170,6 +170,9 @@ def solve_gr1(game: SymbolicGame, init: str, *, keep_rings: bool = False,
             if progress is not None:
                 def on_ring(ring, name=f"goal {j + 1}", status=f"Z iteration {z_iterations}"):
                     progress.game(name, status, ring, game.manager.recent_node_count())
+            # The other goals' rings are held for the next Z iteration's bounds:
+            # results, not growth, for the "auto" reordering policy.
+            game.manager.hold_results()
             result = reach(game, bdd.false, goal, z, keep_rings=True, bound=previous[j],
                            on_ring=on_ring)
             iterations += result.iterations
