@@ -45,10 +45,11 @@ REORDER_MODES = ("auto", "always", "never")
 # times the live nodes the encoding left (scripts/bench.py --reorder-table
 # measures the policy against "never" and "always"). The sooner sifting
 # starts on a growing game the better its order: basicEvasion (10,546 nodes
-# encoded) passes 2x at about 3 s and 50,000 nodes at about 13 s, and took
-# 1.10-1.24x "always" with these bounds against 1.7x with 50,000 and 4x
-# (2026-12-24). No benchmark gridworld's game grows past 1.6x its start
-# with over 20,000 nodes (the Fig. 5 ones reach 2.0x, under 10,000 nodes).
+# encoded) passes these bounds within its first goal's fixpoint, at about
+# 1.5 s, and 50,000 nodes only at about 13 s; it took 1.03-1.30x "always"
+# (median 1.15) against 1.63x with 50,000 and 4x (2026-12-24). No benchmark
+# gridworld's game grows past 1.6x its start with over 20,000 nodes (the
+# Fig. 5 ones reach 2.1x, under 10,000 nodes).
 AUTO_REORDER_NODES = 20_000
 AUTO_REORDER_GROWTH = 2
 # While encoding, "auto" reorders only past this many live nodes (a guard
