@@ -60,6 +60,9 @@ AUTO_REORDER_ENCODING_NODES = 1_000_000
 # more on a large one); the watchers, called per formula and per ring, reuse
 # a count this many seconds old.
 NODE_COUNT_SECONDS = 0.05
+# Below this many live nodes (as last counted) CUDD's nodes are counted by
+# walking them, which is cheaper there than CUDD's statistics (node_count).
+LEN_COUNT_NODES = 4_000
 # Scratch variables (Manager.copies_below): a prefix no spec variable can have.
 SCRATCH_PREFIX = "@copy@"
 
@@ -179,14 +182,20 @@ class Manager:
 
         For CUDD, the live-node count of ``statistics`` (dead nodes cleared
         first: the same number as ``len``), about ten times cheaper than
-        ``len``, which visits every node (155,000 nodes: 6 ms against 68 ms).
+        ``len``, which visits every node (155,000 nodes: 6 ms against 68 ms),
+        but for a small manager: ``statistics`` costs about 0.4 ms whatever
+        the size, ``len`` 30 us up to a thousand nodes and about 70 ns a
+        node past that, so below :data:`LEN_COUNT_NODES` (as last counted)
+        ``len`` is the cheaper (slugs' firefighting, whose check counts 12
+        times for "auto": 20 ms against 15 ms for "never" with
+        ``statistics``, 16.5 ms against 16.4 ms with ``len``).
         """
-        if self.backend == "cudd":
+        if self.backend != "cudd" or self._counted[1] < LEN_COUNT_NODES:
+            count = len(self.bdd)
+        else:
             with warnings.catch_warnings():  # dd's note on the unit of "mem", unused here
                 warnings.simplefilter("ignore")
                 count = self.bdd.statistics(exact_node_count=True)["n_nodes"]
-        else:
-            count = len(self.bdd)
         self._counted = (time.perf_counter(), count)
         return count
 
