@@ -247,7 +247,7 @@ class Manager:
         monolithic check 1.15-1.33x slower. (Only while "auto" may still
         switch sifting on: the count costs up to a millisecond.)
         """
-        if self.reorder == "auto" and not self.reordering and self.backend == "cudd":
+        if self._auto_may_switch():
             self.baseline_nodes = self.node_count()
 
     def auto_reorder_limit(self) -> int:
@@ -258,9 +258,12 @@ class Manager:
 
     def watch(self) -> None:
         """In "auto" mode, switch dynamic reordering on once the BDDs outgrow the encoding."""
-        if (self.reorder == "auto" and not self.reordering and self.backend == "cudd"
-                and self.recent_node_count() > self.auto_reorder_limit()):
+        if self._auto_may_switch() and self.recent_node_count() > self.auto_reorder_limit():
             self.set_reordering(True)
+
+    def _auto_may_switch(self) -> bool:
+        """Whether "auto" may still switch CUDD's dynamic reordering on."""
+        return self.reorder == "auto" and not self.reordering and self.backend == "cudd"
 
 
 def make_manager(backend: str | None = None, max_memory: int | None = None,
