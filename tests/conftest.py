@@ -12,6 +12,7 @@ silently without the conformance layer.
 
 from __future__ import annotations
 
+import gc
 import os
 from pathlib import Path
 
@@ -113,3 +114,35 @@ def eager_pool():
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(pool, "SERIAL_BUDGET_SECONDS", 0.0)
         yield
+
+
+def managers_left_in_cycles(run) -> list[str]:
+    """The modules of the BDD managers that ``run()`` leaves only in cyclic garbage.
+
+    ``run()`` goes with the cycle collector off; then one collection with
+    ``gc.DEBUG_SAVEALL`` keeps what it found unreachable, to be looked at
+    (tests/test_freeing.py says why a manager must never be there).
+    """
+    import dd.autoref
+
+    from gr1split.game.bdd import cudd_available
+
+    kinds: tuple = (dd.autoref.BDD,)
+    if cudd_available():
+        import dd.cudd
+
+        kinds += (dd.cudd.BDD,)
+    gc.collect()  # what earlier tests left
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        run()
+        gc.set_debug(gc.DEBUG_SAVEALL)
+        gc.collect()
+        return [type(o).__module__ for o in gc.garbage if isinstance(o, kinds)]
+    finally:
+        gc.set_debug(0)
+        gc.garbage.clear()
+        if enabled:
+            gc.enable()
+        gc.collect()

@@ -8,9 +8,7 @@ backends (CUDD's DDDMP texts, dd.autoref's node tables).
 
 from __future__ import annotations
 
-import gc
 import pickle
-import weakref
 
 import pytest
 from hypothesis import given, settings
@@ -18,6 +16,7 @@ from hypothesis import strategies as st
 
 from gr1split.game.bdd import cudd_available, make_manager
 from gr1split.game.bddio import export, restore
+from tests.conftest import managers_left_in_cycles
 
 NAMES = ["a", "b", "c", "d", "e"]
 BACKENDS = ["cudd", "autoref"] if cudd_available() else ["autoref"]
@@ -128,27 +127,20 @@ def test_post_order_takes_the_high_child_first_when_asked(backend):
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_fold_leaves_no_cycle_that_keeps_the_manager(backend):
-    """Dropping a fold frees it (and the manager it holds) at once, the cycle collector off.
+    """A dropped fold frees the manager it holds at once, not in a cycle collection.
 
     A fold that held itself (a recursive closure) would keep the manager
     alive until a collection, which frees a cycle's objects in any order: a
     CUDD manager freed before its BDDs makes dd raise where that collection
     happens to run (in joblib's collect before it forks, once).
     """
-    manager = manager_with(backend, NAMES)
-    bdd = manager.bdd
-    fold = manager.post_order(lambda level, low, high: 2 * level + 2, 0)
-    fold(bdd.ite(bdd.var("a"), bdd.var("b"), ~bdd.var("c")))
-    # The fold holds the manager (dd.cudd's allows no weak reference).
-    gone = weakref.ref(fold)
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        del fold, bdd, manager
-        assert gone() is None
-    finally:
-        if enabled:
-            gc.enable()
+    def fold_and_drop():
+        manager = manager_with(backend, NAMES)
+        bdd = manager.bdd
+        manager.post_order(lambda level, low, high: 2 * level + 2, 0)(
+            bdd.ite(bdd.var("a"), bdd.var("b"), ~bdd.var("c")))
+
+    assert managers_left_in_cycles(fold_and_drop) == []
 
 
 class _RefusingLoads:

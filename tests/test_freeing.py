@@ -12,38 +12,14 @@ found unreachable.
 
 from __future__ import annotations
 
-import gc
-
 import pytest
 
 from gr1split.game.bdd import cudd_available
-from tests.conftest import SPECS
+from tests.conftest import SPECS, managers_left_in_cycles
 
 pytestmark = pytest.mark.skipif(not cudd_available(), reason="dd.cudd is not available")
 
 SPEC = str(SPECS / "grid_5x5_n2.yaml")
-
-
-def managers_left_in_cycles(run) -> list[str]:
-    """The type names of the BDD managers that ``run()`` leaves only in cyclic garbage."""
-    import dd.autoref
-    import dd.cudd
-
-    kinds = (dd.cudd.BDD, dd.autoref.BDD)
-    gc.collect()  # what earlier tests left
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        run()
-        gc.set_debug(gc.DEBUG_SAVEALL)
-        gc.collect()
-        return [type(o).__module__ for o in gc.garbage if isinstance(o, kinds)]
-    finally:
-        gc.set_debug(0)
-        gc.garbage.clear()
-        if enabled:
-            gc.enable()
-        gc.collect()
 
 
 @pytest.mark.parametrize("args", [
