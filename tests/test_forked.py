@@ -4,7 +4,8 @@ Each signal test forks a process that sets itself up as a pool worker does
 and then takes SIGTERM where a worker may take it; the parent reads how it
 ended and whether a lock it held was let go. Two tests run a pool's
 failures in a loop in a subprocess (with a timeout): both loops hung before
-the module's fixes.
+the module's fixes. Two more kill a worker outright between tasks, in a
+subprocess too: both runs hung before the pool freed the locks of the dead.
 """
 
 from __future__ import annotations
@@ -199,3 +200,89 @@ def test_a_worker_lets_sigterm_through_again_once_its_answer_is_written():
         first = pool.map(range(4))
         second = pool.map(range(4))  # tasks that follow answers in the same workers
     assert first == second == [False] * 4
+
+
+_KILLED_BETWEEN_TASKS = """
+import os, signal, tempfile, time
+from gr1split.run.supervise import WorkerLost
+from gr1split.run.tasks import TaskPool
+
+folder = tempfile.mkdtemp()
+
+def task(item):
+    if item == 1:  # quick: this worker then waits for a task, holding the task pipe's lock
+        with open(os.path.join(folder, "idle"), "w") as f:
+            f.write(str(os.getpid()))
+        return item
+    while not os.path.exists(os.path.join(folder, "idle")):
+        time.sleep(0.01)
+    time.sleep(1.0)  # the quick answer is written by then
+    with open(os.path.join(folder, "idle")) as f:
+        os.kill(int(f.read()), signal.SIGKILL)
+    time.sleep(0.5)
+    return item
+
+with TaskPool(task, jobs=2, capacity=2) as pool:
+    assert pool.map([0, 1]) == [0, 1]
+    try:
+        pool.map([0, 1])
+    except WorkerLost as exc:
+        assert "a worker process died between tasks" in str(exc), exc
+    else:
+        raise AssertionError("the lost worker was not reported")
+print("ok")
+"""
+
+
+def test_a_worker_killed_between_tasks_ends_the_next_batch():
+    # Before the pool counted its workers and freed the locks of the dead,
+    # the second batch waited forever for a task pipe no worker could read.
+    _ends(_KILLED_BETWEEN_TASKS)
+
+
+_KILLED_BETWEEN_GAMES = """
+import os, signal, tempfile, time
+import gr1split
+from gr1split.run import pool
+from gr1split.run.supervise import WorkerLost
+
+real_play = pool.play
+folder = tempfile.mkdtemp()
+parent = os.getpid()
+
+def play(game, states, which, **kwargs):
+    # In the pool (the four chain games), the first game waits until the
+    # other worker has played the other three and waits for a game, kills
+    # it, and sleeps on.
+    if os.getpid() == parent:
+        return real_play(game, states, which, **kwargs)
+    try:
+        os.close(os.open(os.path.join(folder, "slow"), os.O_CREAT | os.O_EXCL))
+    except FileExistsError:
+        result = real_play(game, states, which, **kwargs)
+        with open(os.path.join(folder, f"played {which.target}"), "w") as f:
+            f.write(str(os.getpid()))
+        return result
+    while len(os.listdir(folder)) < 4:
+        time.sleep(0.01)
+    time.sleep(1.0)  # its last answer is written by then
+    other = next(name for name in os.listdir(folder) if name.startswith("played"))
+    with open(os.path.join(folder, other)) as f:
+        os.kill(int(f.read()), signal.SIGKILL)
+    time.sleep(2.0)
+    return real_play(game, states, which, **kwargs)
+
+pool.SERIAL_BUDGET_SECONDS = 0.0
+pool.play = play
+try:
+    gr1split.check(gr1split.load_spec("specs/grid_8x8_n4.yaml"), jobs=2, vacuity=False)
+except WorkerLost as exc:
+    assert "a worker process died between tasks" in str(exc), exc
+else:
+    raise AssertionError("the lost worker was not reported")
+print("ok")
+"""
+
+
+def test_a_worker_killed_between_games_ends_the_run():
+    _ends(_KILLED_BETWEEN_GAMES)

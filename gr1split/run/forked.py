@@ -30,6 +30,19 @@ tests/test_forked.py):
   first: it can run between the lock's acquisition and the ``try`` that
   releases it, and joblib turns a ``SystemExit`` raised in its own code
   around a task into an answer.)
+
+A worker killed outright (SIGKILL: the kernel's out-of-memory killer, or
+``kill -9``) can hold a lock too, and then nothing lets it go: an idle
+worker holds the task pipe's read lock while it waits for a task (so no
+other worker gets one, and the teardown waits for the lock forever; both
+reproduced, tests/test_forked.py), and a worker killed while it writes
+an answer holds the answer pipe's lock. The pool starts a worker in place
+of a dead one, and the :class:`~gr1split.run.supervise.Board` counts the
+workers started, so such a death is seen (the run ends, as for a worker
+lost in a game). The pool's teardown then first frees the locks
+(:func:`_free_from_the_dead`): it stops the pool from starting workers,
+kills the others, and releases both locks, which no live process can hold
+then.
 """
 
 from __future__ import annotations
@@ -56,6 +69,9 @@ WATCH_SECONDS = 0.25
 # How long a SIGTERM may wait for an answer's write before the watch thread
 # ends the worker anyway (a write that cannot end: the pipe's reader gone).
 SIGTERM_WAIT_SECONDS = 2.0
+# How long the teardown of a pool that lost a worker outright waits for the
+# pool's worker handler to end, and for each worker it kills.
+DEAD_POOL_WAIT_SECONDS = 2.0
 
 _TERM = {signal.SIGTERM}
 # Numbers for the files of one worker's large answers.
@@ -77,16 +93,82 @@ def start_worker(parent: int) -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERM)
 
 
-def joblib_settings(context):
+def _start_pool_worker(parent: int, board: Board) -> None:
+    """The pool's initializer: count the worker on ``board``, then :func:`start_worker`."""
+    board.worker_started()
+    start_worker(parent)
+
+
+def joblib_settings(context, board: Board):
     """joblib's settings for a pool of workers forked by ``context`` that run as this module says.
 
-    Use with :func:`joblib_pool` inside the returned ``parallel_config``.
+    Use with :func:`joblib_pool` inside the returned ``parallel_config``;
+    ``board`` counts the workers started and is watched while the pool runs.
     """
     import_joblib()
     from joblib import parallel_config
 
-    return parallel_config(backend="multiprocessing", context=context,
-                           initializer=functools.partial(start_worker, os.getpid()))
+    initializer = functools.partial(_start_pool_worker, os.getpid(), board)
+    return parallel_config(backend=_backend_class()(board, context=context,
+                                                    initializer=initializer))
+
+
+@functools.cache
+def _backend_class():
+    """joblib's ``multiprocessing`` backend, whose teardown survives a worker killed outright.
+
+    Made on first use: joblib is imported only when a pool starts.
+    """
+    from joblib._parallel_backends import MultiprocessingBackend
+
+    class ForkedPoolBackend(MultiprocessingBackend):
+        def __init__(self, board: Board, **kwargs):
+            super().__init__(**kwargs)
+            self.board = board
+
+        def configure(self, n_jobs=1, parallel=None, **kwargs):
+            self.board.closing = False
+            self.board.pool_starts(self.effective_n_jobs(n_jobs))
+            return super().configure(n_jobs, parallel, **kwargs)
+
+        def terminate(self):
+            pool = self._pool
+            if pool is not None:
+                self.board.closing = True
+                if self.board.worker_replaced() or any(p.exitcode is not None
+                                                       for p in pool._pool):
+                    _free_from_the_dead(pool)
+            super().terminate()
+
+    return ForkedPoolBackend
+
+
+def _free_from_the_dead(pool) -> None:
+    """Make a pool that lost a worker outright fit for its teardown (module doc).
+
+    Reads ``multiprocessing.pool.Pool``'s own attributes (Python 3.11): its
+    worker handler (which starts workers in place of dead ones), its
+    workers, and the task pipe's read lock and the answer pipe's write lock.
+    Once no worker lives, nothing can hold those locks rightly; a lock that
+    is free already refuses the release (ValueError), which is left so.
+    """
+    from multiprocessing.pool import TERMINATE
+
+    handler = pool._worker_handler
+    handler._state = TERMINATE
+    pool._change_notifier.put(None)  # it wakes, stops starting workers and ends
+    handler.join(DEAD_POOL_WAIT_SECONDS)
+    workers = list(pool._pool)
+    for worker in workers:
+        if worker.exitcode is None:
+            worker.kill()
+    for worker in workers:
+        worker.join(DEAD_POOL_WAIT_SECONDS)
+    for lock in (pool._inqueue._rlock, pool._outqueue._wlock):
+        try:
+            lock.release()
+        except ValueError:
+            pass  # free
 
 
 def joblib_pool(jobs: int):

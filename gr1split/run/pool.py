@@ -245,7 +245,7 @@ def _in_pool(game: SymbolicGame, states: list, chain: list[GameSpec], jobs: int,
         _BUILT[key] = (game, states, context.Event(), board, folder)
         try:
             with interrupts_for_the_parent(), watching(board, progress), \
-                    joblib_settings(context):
+                    joblib_settings(context, board):
                 answers = joblib_pool(jobs)(
                     delayed(_run)(key, slot, which, strategy) for slot, which in enumerate(chain)
                 )

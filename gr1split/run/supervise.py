@@ -4,7 +4,8 @@ The :class:`Board` lives in shared memory created before the pool forks, so
 every worker writes its game's pid, ring and BDD size where the parent can
 read them. While the pool runs, :func:`watching` polls the board from a
 thread: it forwards progress, and when a worker that was playing a game has
-been gone (killed, out of memory) for :data:`LOST_GRACE_SECONDS`, it
+been gone (killed, out of memory), or the pool has started a worker in
+place of one that died between games, for :data:`LOST_GRACE_SECONDS`, it
 interrupts the main thread, which is waiting inside joblib, with
 :class:`WorkerLost`; joblib then terminates the pool.
 :func:`time_limit` interrupts the main thread the same way when a run's time
@@ -45,12 +46,21 @@ class TimeLimit(RunError):
 
 
 class Board:
-    """Per-game status in shared memory: pid, phase, ring, BDD nodes."""
+    """Per-game status in shared memory: pid, phase, ring, BDD nodes; and the workers started.
+
+    A pool starts its workers once and replaces one only when it died, so a
+    worker started past the pool's size (:meth:`pool_starts`,
+    :meth:`worker_started`) means one died, whether in a game or between
+    games, which no game's slot shows.
+    """
 
     def __init__(self, context, names: list[str], doing: str = "playing game"):
         self.names = names
         self.doing = doing  # what a worker does to a named entry, for messages
         self._cells = context.Array("q", len(names) * _FIELDS, lock=False)
+        self._started = context.Value("i", 0)
+        self._workers = 0  # the size of the pool being started or running
+        self.closing = False  # set while the pool is torn down: no more lost workers
 
     def start(self, slot: int) -> None:
         self._cells[slot * _FIELDS] = os.getpid()
@@ -66,17 +76,37 @@ class Board:
     def phase(self, slot: int) -> int:
         return self._cells[slot * _FIELDS + 1]
 
+    def pool_starts(self, workers: int) -> None:
+        """In the parent, before a pool of ``workers`` is forked: count its workers from 0."""
+        self._workers = workers
+        self._started.value = 0
+
+    def worker_started(self) -> None:
+        """In a worker, first of all: count it."""
+        with self._started.get_lock():
+            self._started.value += 1
+
+    def worker_replaced(self) -> bool:
+        """Whether the pool has started a worker in place of one that died."""
+        return self._started.value > self._workers
+
     def lost(self) -> str | None:
         """A game that a dead worker was playing when it died, or None.
 
         A slot read as running in a process found dead afterwards is read
         again: the worker may have finished the game (and the run its
         teardown, which kills the workers) between the two reads. A dead
-        process writes no more, so the second read is final.
+        process writes no more, so the second read is final. A worker that
+        died between games (or writing its answer, after its slot is done)
+        shows only as a worker started in its place, and no game is named.
         """
+        if self.closing:
+            return None
         for slot, (name, pid, phase, _, _) in enumerate(self.rows()):
             if phase == RUNNING and pid and not _alive(pid) and self.phase(slot) == RUNNING:
                 return f"the worker {self.doing} {name} (pid {pid}) died (killed, or out of memory)"
+        if self.worker_replaced():
+            return "a worker process died between tasks (killed, or out of memory)"
         return None
 
     def rows(self) -> list[tuple[str, int, int, int, int]]:

@@ -92,7 +92,7 @@ class TaskPool:
             _RUNNING[key] = (self.task, self._board, folder)
             self._stack.callback(_RUNNING.pop, key)
             self._stack.enter_context(interrupts_for_the_parent())
-            self._stack.enter_context(joblib_settings(context))
+            self._stack.enter_context(joblib_settings(context, self._board))
             self._parallel = self._stack.enter_context(joblib_pool(self.jobs))
 
     def __exit__(self, *exc) -> None:
