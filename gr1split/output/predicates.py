@@ -260,6 +260,14 @@ class InputSpace:
             self._values[key] = pattern
         return self._values[key]
 
+    def passing(self, indices: tuple[int, ...], test, given: tuple = ()) -> int:
+        """The members whose values at ``indices`` pass ``test``, an answer of
+        :meth:`Conjunction.at`: True (all), False (none), or a function of the
+        values ``given`` followed by those at ``indices``."""
+        if isinstance(test, bool):
+            return self.every if test else 0
+        return self.where(indices, lambda values: test(given + values))
+
     def where(self, indices: tuple[int, ...], test) -> int:
         """The inputs whose values at ``indices`` (env positions) pass ``test``."""
         if not indices:

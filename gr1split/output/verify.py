@@ -213,13 +213,7 @@ class _Checker:
                 constant &= inputs.where(group.nxt, lambda x, group=group: group.value((), x))
                 continue
             cids, ckeys = auto.ids(group.cur)
-            allowed = []
-            for key in ckeys:
-                test = group.at(key)
-                if isinstance(test, bool):
-                    allowed.append(inputs.every if test else 0)
-                else:
-                    allowed.append(inputs.where(group.nxt, test))
+            allowed = [inputs.passing(group.nxt, group.at(key)) for key in ckeys]
             varying.append((cids, allowed))
         masks = [constant] * len(auto.states)
         for cids, allowed in varying:

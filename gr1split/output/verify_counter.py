@@ -213,13 +213,8 @@ class _Checker:
             given = tuple(x[i] for i in group.nxt if i < n_env)  # the env's next values
             key = (k, cur, given)
             if key not in memo:
-                test = group.at(cur)
-                if isinstance(test, bool):
-                    memo[key] = space.every if test else 0
-                else:
-                    wanted = tuple(i - n_env for i in group.nxt if i >= n_env)
-                    memo[key] = space.where(wanted,
-                                            lambda ys, test=test, given=given: test(given + ys))
+                wanted = tuple(i - n_env for i in group.nxt if i >= n_env)
+                memo[key] = space.passing(wanted, group.at(cur), given)
             legal &= memo[key]
         return legal
 
