@@ -16,7 +16,9 @@ import pickle
 import signal
 import subprocess
 import sys
+import threading
 import time
+import types
 
 from gr1split.run import forked
 from tests.conftest import ROOT
@@ -286,3 +288,39 @@ print("ok")
 
 def test_a_worker_killed_between_games_ends_the_run():
     _ends(_KILLED_BETWEEN_GAMES)
+
+
+def _hold_and_die(lock):
+    lock.acquire()
+    os._exit(0)
+
+
+def test_a_dead_workers_lock_is_freed_and_a_live_holders_is_left_to_it():
+    # The teardown of a pool that lost a worker outright frees the pipes'
+    # locks. A dead worker's: at once. One the pool's own task thread holds
+    # for a moment: only once it is let go, or that thread's own release
+    # fails (a traceback, once, from the loaded test run of 2026-12-24).
+    dead_held, briefly_held = FORK.Lock(), FORK.Lock()
+    assert _end_of(_hold_and_die, dead_held) == 0
+    briefly_held.acquire()
+    failures = []
+
+    def let_go_soon():
+        time.sleep(0.1)
+        try:
+            briefly_held.release()
+        except ValueError as exc:
+            failures.append(exc)
+
+    holder = threading.Thread(target=let_go_soon)
+    holder.start()
+    finished = threading.Thread(target=lambda: None)
+    finished.start()
+    pool = types.SimpleNamespace(
+        _worker_handler=finished, _change_notifier=types.SimpleNamespace(put=lambda item: None),
+        _pool=[], _inqueue=types.SimpleNamespace(_rlock=dead_held),
+        _outqueue=types.SimpleNamespace(_wlock=briefly_held))
+    forked._free_from_the_dead(pool)
+    holder.join()
+    assert failures == []
+    assert dead_held.acquire(timeout=1) and briefly_held.acquire(timeout=1)

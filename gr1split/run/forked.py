@@ -72,6 +72,9 @@ SIGTERM_WAIT_SECONDS = 2.0
 # How long the teardown of a pool that lost a worker outright waits for the
 # pool's worker handler to end, and for each worker it kills.
 DEAD_POOL_WAIT_SECONDS = 2.0
+# Once those workers are dead, a lock of the pool's pipes still held after this
+# long is held by a dead worker (a live thread holds one for a write's time).
+DEAD_LOCK_SECONDS = 0.5
 
 _TERM = {signal.SIGTERM}
 # Numbers for the files of one worker's large answers.
@@ -149,8 +152,10 @@ def _free_from_the_dead(pool) -> None:
     Reads ``multiprocessing.pool.Pool``'s own attributes (Python 3.11): its
     worker handler (which starts workers in place of dead ones), its
     workers, and the task pipe's read lock and the answer pipe's write lock.
-    Once no worker lives, nothing can hold those locks rightly; a lock that
-    is free already refuses the release (ValueError), which is left so.
+    Once no worker lives, only the pool's task thread takes one of those
+    locks, and for a moment (a lock released while it held it would fail
+    its own release: a traceback from that thread, seen once in a loaded
+    run of tests/test_reliability.py).
     """
     from multiprocessing.pool import TERMINATE
 
@@ -165,10 +170,11 @@ def _free_from_the_dead(pool) -> None:
     for worker in workers:
         worker.join(DEAD_POOL_WAIT_SECONDS)
     for lock in (pool._inqueue._rlock, pool._outqueue._wlock):
-        try:
-            lock.release()
-        except ValueError:
-            pass  # free
+        # Free, or held for a moment by the pool's task thread (which writes
+        # the answer pipe's end mark under its lock): taken and given back.
+        # Held all that time: by a dead worker, and let go here.
+        lock.acquire(timeout=DEAD_LOCK_SECONDS)
+        lock.release()
 
 
 def joblib_pool(jobs: int):
