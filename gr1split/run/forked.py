@@ -41,8 +41,9 @@ of a dead one, and the :class:`~gr1split.run.supervise.Board` counts the
 workers started, so such a death is seen (the run ends, as for a worker
 lost in a game). The pool's teardown then first frees the locks
 (:func:`_free_from_the_dead`): it stops the pool from starting workers,
-kills the others, and releases both locks, which no live process can hold
-then.
+kills the others, and releases each lock that stays held (no worker lives
+to hold it rightly then; the pool's task thread holds one only for a
+moment).
 """
 
 from __future__ import annotations
