@@ -54,6 +54,21 @@ def test_a_part_that_raises_names_itself():
             pool.map([1, 2, 3], names=["part 1", "part 2", "part 3"])
 
 
+def test_a_long_reason_is_cut_to_fit_the_answer_pipe():
+    def task(k: int) -> int:
+        if k == 2:
+            raise ValueError("é" * 100_000)
+        return k
+
+    with pytest.raises(GameFailed) as failed:
+        with TaskPool(task, jobs=2, capacity=2) as pool:
+            pool.map([1, 2], names=["part 1", "part 2"])
+    message = str(failed.value)
+    assert message.startswith("part 2 failed in a worker: ValueError: éé")
+    assert message.endswith("é [...]")
+    assert len(message.encode()) < 2_000  # one atomic pipe write is 4,096 bytes
+
+
 def test_a_worker_that_dies_stops_the_map():
     def task(k: int) -> int:
         if k == 1:

@@ -64,6 +64,11 @@ from gr1split.run.supervise import Board, GameFailed, describe_failure
 
 # Answers that pickle to more than this many bytes go through a file.
 SPILL_BYTES = 512
+# A failing task's reason is cut to this many characters. With the spilled
+# answers, every message the answer pipe carries then stays well under the
+# 4,096 bytes a pipe writes at once, so a worker killed outright never
+# leaves half a message there (which the pool would wait for the rest of).
+REASON_CHARS = 800
 # How often a worker's watch thread checks that the parent still runs and
 # that no SIGTERM waits too long.
 WATCH_SECONDS = 0.25
@@ -194,8 +199,9 @@ def joblib_pool(jobs: int):
 def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
     """In a worker, one task: ``work()`` with its slot of ``board`` marked, its answer handed back.
 
-    Any exception becomes a :class:`GameFailed` that names ``what``, with
-    SIGTERM held until the pool has written it (:func:`failing`). The
+    Any exception becomes a :class:`GameFailed` that names ``what`` (its
+    reason cut to :data:`REASON_CHARS`), with SIGTERM held until the pool
+    has written it (:func:`failing`). The
     task's scratch folders go inside ``folder``, the pool's, which the parent
     removes: a worker terminated in the middle of a task leaves none behind.
     """
@@ -205,7 +211,10 @@ def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
             answer = work()
         return hand_back(answer, folder)
     except Exception as exc:
-        raise failing(GameFailed(f"{what} failed in a worker: {describe_failure(exc)}")) from None
+        reason = describe_failure(exc)
+        if len(reason) > REASON_CHARS:
+            reason = reason[:REASON_CHARS] + " [...]"
+        raise failing(GameFailed(f"{what} failed in a worker: {reason}")) from None
     finally:
         board.finish(slot)
 
