@@ -66,7 +66,8 @@ def test_a_long_reason_is_cut_to_fit_the_answer_pipe():
     message = str(failed.value)
     assert message.startswith("part 2 failed in a worker: ValueError: éé")
     assert message.endswith("é [...]")
-    assert len(message.encode()) < 2_000  # one atomic pipe write is 4,096 bytes
+    # forked.REASON_BYTES: the message in the pipe is then one atomic write
+    assert len(message.encode()) < 1_100
 
 
 def test_a_worker_that_dies_stops_the_map():

@@ -64,11 +64,13 @@ from gr1split.run.supervise import Board, GameFailed, describe_failure
 
 # Answers that pickle to more than this many bytes go through a file.
 SPILL_BYTES = 512
-# A failing task's reason is cut to this many characters. With the spilled
-# answers, every message the answer pipe carries then stays well under the
-# 4,096 bytes a pipe writes at once, so a worker killed outright never
-# leaves half a message there (which the pool would wait for the rest of).
-REASON_CHARS = 800
+# A failing task's reason is cut to this many bytes (UTF-8). A failure's
+# message in the answer pipe is about 1,350 bytes and twice its reason (the
+# exception and the traceback's text), so with the spilled answers every
+# message stays under the 4,096 bytes a pipe writes at once, and a worker
+# killed outright never leaves half a message there (which the pool would
+# wait for the rest of). Measured: a reason of 1,600 bytes made 4,511.
+REASON_BYTES = 1_000
 # How often a worker's watch thread checks that the parent still runs and
 # that no SIGTERM waits too long.
 WATCH_SECONDS = 0.25
@@ -200,7 +202,7 @@ def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
     """In a worker, one task: ``work()`` with its slot of ``board`` marked, its answer handed back.
 
     Any exception becomes a :class:`GameFailed` that names ``what`` (its
-    reason cut to :data:`REASON_CHARS`), with SIGTERM held until the pool
+    reason cut to :data:`REASON_BYTES`), with SIGTERM held until the pool
     has written it (:func:`failing`). The
     task's scratch folders go inside ``folder``, the pool's, which the parent
     removes: a worker terminated in the middle of a task leaves none behind.
@@ -212,8 +214,8 @@ def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
         return hand_back(answer, folder)
     except Exception as exc:
         reason = describe_failure(exc)
-        if len(reason) > REASON_CHARS:
-            reason = reason[:REASON_CHARS] + " [...]"
+        if len(reason.encode()) > REASON_BYTES:
+            reason = reason.encode()[:REASON_BYTES].decode(errors="ignore") + " [...]"
         raise failing(GameFailed(f"{what} failed in a worker: {reason}")) from None
     finally:
         board.finish(slot)
