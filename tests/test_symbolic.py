@@ -440,6 +440,25 @@ def test_hand_broken_symbolic_file_is_caught(how, failed, tmp_path):
     assert verdict.run
 
 
+def test_a_strategy_that_drops_the_start_of_an_initial_input_is_caught(tmp_path):
+    spec = gr1split.parse_spec(THREE_GOALS, "yaml", "three.yaml")  # x starts free
+    strategy = synthesize_symbolic(spec, jobs=1).strategy
+    game, bdd = strategy.game, strategy.game.bdd
+    # An environment bit that takes both values on the initial inputs: the
+    # strategy keeps the starts where it is 0 only.
+    bit = next(b for b in game.env_bits
+               if strategy.initial & bdd.var(b) != bdd.false
+               and strategy.initial & ~bdd.var(b) != bdd.false)
+    strategy.initial = strategy.initial & ~bdd.var(bit)
+    path = tmp_path / "no-start.json"
+    with path.open("w") as stream:
+        write_symbolic(strategy, stream)
+    verdict = verify_symbolic(load_controller(str(path), spec))
+    assert not verdict.ok and verdict.failed == "init", verdict
+    assert "an initial input allowed by env_init has no initial state" in verdict.problem
+    assert f"{bit}=1" in verdict.problem
+
+
 def aag_lines(spec) -> list[str]:
     result = synthesize_symbolic(spec, circuit=True, jobs=1)
     buffer = io.BytesIO()
