@@ -278,6 +278,24 @@ def test_yaml_two_documents(run_cli, tmp_path):
     assert_error_at(err, path, 3, 1, "expected a single document in the stream but found another")
 
 
+@pytest.mark.parametrize(("text", "line", "column", "indicator"), [
+    ("env_vars: &v\n  x: bool\nsys_vars:\n  y: bool\n", 1, 11, "'&' as an anchor"),
+    ('env_vars: {x: bool}\nsys_vars: {y: bool}\nsys_safety: !!seq\n  - "y"\n', 3, 13,
+     "'!' as a tag"),
+], ids=["anchor on a mapping", "tag on a list"])
+def test_yaml_anchor_or_tag_on_a_section(run_cli, tmp_path, text, line, column, indicator):
+    path = write(tmp_path, "spec.yaml", text)
+    err = input_error(run_cli, "check", str(path))
+    assert_error_at(err, path, line, column, f"YAML reads the leading {indicator}",
+                    "a spec uses no YAML tags, anchors or aliases: remove it")
+
+
+def test_a_key_that_is_no_name(run_cli, tmp_path):
+    path = write(tmp_path, "spec.yaml", "env_vars:\n  [x, z]: bool\nsys_vars:\n  y: bool\n")
+    err = input_error(run_cli, "check", str(path))
+    assert_error_at(err, path, 2, 3, "a key of env_vars must be a plain name")
+
+
 def test_yaml_bad_indentation(run_cli, tmp_path):
     path = write(tmp_path, "spec.yaml", "env_vars:\n  x: bool\n   z: bool\nsys_vars: {}\n")
     err = input_error(run_cli, "check", str(path))

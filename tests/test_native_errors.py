@@ -37,6 +37,11 @@ GR1C = [
     ("SYS: True;", 3, 6, ["'True' is a constant"]),
     ("SYS: a;", 3, 6, ["'a' is declared twice"]),
     ("foo;", 3, 1, ["expected a section such as ENV:", "'foo'"]),
+    ("SYSTRAN: [] a;", 3, 1, ["unknown section keyword 'SYSTRAN:'", "SYSTRANS:"]),
+    ("SYSINIT: a & foo: b;", 3, 17, ["unexpected character ':'"]),
+    ("SYS: w [x,3];", 3, 9, ["expected the lower bound 0 (a number), found 'x'"]),
+    ("SYSINIT: a & ;", 3, 14, ["expected a formula, found ';'"]),
+    ("SYSINIT: a | G;", 3, 14, ["unknown name 'G'", "temporal operators are not allowed"]),
 ]
 
 
@@ -75,6 +80,7 @@ SLUGSIN = [
     ("[INPUT]\nn@2", 9, 1, ["bit 2 of 'n' is declared twice or in the other variable"]),
     ("[INPUT]\nm@0.4.4", 9, 1, ["declares the range 4..4, which needs no bit"]),
     ("[OUTPUT]\na", 9, 1, ["'a' is declared twice"]),
+    ("[OUTPUT]\nn@0.0.5", 9, 1, ["the first bit of 'n' is declared twice", "spec.slugsin:5:1"]),
 ]
 
 
@@ -84,6 +90,11 @@ def test_slugsin_error(run_cli, tmp_path, body, line, column, fragments):
     path = write(tmp_path, "spec.slugsin", SLUGSIN_HEAD + body + "\n")
     err = input_error(run_cli, "check", str(path))
     assert_error_at(err, path, line, column, *fragments)
+
+
+def test_slugsin_empty_file(run_cli, tmp_path):
+    path = write(tmp_path, "spec.slugsin", "# nothing but a comment\n")
+    assert_error_at(input_error(run_cli, "check", str(path)), path, 1, 1, "empty spec")
 
 
 def test_slugsin_text_before_a_section(run_cli, tmp_path):

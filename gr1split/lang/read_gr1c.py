@@ -119,6 +119,13 @@ class _Parser:
                     )
                 if spelled in _KEYWORDS:
                     kind = "keyword"
+                elif at_line_start:  # a section keyword misspelled
+                    raise SpecError(
+                        f"unknown section keyword {spelled!r}: gr1c's sections are "
+                        f"{', '.join(_KEYWORDS)}",
+                        where,
+                        self.line_of(where),
+                    )
                 else:
                     # gr1c's scanner sees a name, then ':', which no rule takes.
                     spelled = spelled[:-1]
