@@ -90,6 +90,37 @@ sys_prog:
     assert len(lines) == 1 and f"keeps guarantee 2 ({spec}:9: \"y\")" in lines[0]
 
 
+def test_the_guarantee_kept_false_can_depend_on_the_systems_start(run_cli, tmp_path):
+    # y never changes: from y = false only guarantee 1 (x | y) can be kept
+    # false (by x = false forever), from y = true only guarantee 2 (x | !y).
+    spec = write(tmp_path, """
+env_vars: {x: bool}
+sys_vars: {y: bool}
+sys_safety: ["y' <-> y"]
+sys_prog: ["x | y", "x | !y"]
+""")
+    data, lines = explained(run_cli, spec)
+    assert data["initial_input"] == {"x": False}
+    assert [(k["state"], k["guarantee"]["index"]) for k in data["kept_false"]] == [
+        ({"x": False, "y": False}, 0), ({"x": False, "y": True}, 1)]
+    assert len(lines) == 1 and "which one depending on the system's values (x=false, " \
+        "y=false: guarantee 1; x=false, y=true: guarantee 2)" in lines[0]
+
+
+@pytest.mark.parametrize("init", ["forall-exists", "all"])
+def test_a_deadlock_of_the_system_is_a_run_into_it(run_cli, tmp_path, init):
+    # Every answer must equal the input and be 0: the input 1 leaves none.
+    spec = write(tmp_path, """
+env_vars: {x: "0..1"}
+sys_vars: {y: "0..1"}
+sys_safety: ["y' = x'", "y' = 0"]
+sys_prog: ["y = 0"]
+""")
+    data, _ = explained(run_cli, spec, "--init", init)
+    assert data["deadlock"] == {"steps": 1, "run": [{"state": {"x": 0, "y": 0},
+                                                     "input": {"x": 1}}]}
+
+
 def test_a_realizable_spec_has_no_explanation(run_cli, tmp_path):
     spec = write(tmp_path, "env_vars: {x: bool}\nsys_vars: {y: bool}\nsys_prog: [\"y\"]\n")
     code, stdout, err = run_cli("check", "--explain", "--json", str(spec))
