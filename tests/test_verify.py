@@ -695,6 +695,46 @@ def test_schema_integer_given_as_a_bool(tmp_path):
     schema_error(tmp_path, spec, data, "n = true", "integer")
 
 
+def _set(path: tuple, value):
+    """A change to a strategy document: the value at ``path`` (keys and indices)."""
+    def change(data: dict) -> None:
+        place = data
+        for key in path[:-1]:
+            place = place[key]
+        place[path[-1]] = value
+    return change
+
+
+def _dropped(path: tuple):
+    def change(data: dict) -> None:
+        place = data
+        for key in path[:-1]:
+            place = place[key]
+        del place[path[-1]]
+    return change
+
+
+SHAPES = [
+    # the change, words of the message
+    (_set(("env_vars",), ["x"]), ["'env_vars' must be an object"]),
+    (_set(("sys_vars", "x"), B), ["'x' is in both env_vars and sys_vars"]),
+    (_set(("sys_vars", "y"), [1, 0]), ["sys_vars.y", "[lo, hi] with integers lo <= hi"]),
+    (_set(("nodes",), {"0": {}}), ['"nodes" must be a list']),
+    (_set(("nodes", 1), [1]), ["nodes[1] must be an object"]),
+    (_dropped(("nodes", 1, "next")), ["nodes[1] lacks the key 'next'"]),
+    (_set(("nodes", 0, "next"), 1), ['node 0: "next" must be a list of node ids']),
+    (_set(("nodes", 0, "state"), [False, False]), ["must be an object"]),
+    (_set(("initial",), 0), ['"initial" must be a list of node ids']),
+]
+
+
+@pytest.mark.parametrize(("change", "words"), SHAPES, ids=[w[0] for _, w in SHAPES])
+def test_schema_shape(tmp_path, copy_spec, change, words):
+    data = copy_strategy()
+    change(data)
+    schema_error(tmp_path, copy_spec, data, *words)
+
+
 def test_schema_bad_id(tmp_path, copy_spec):
     data = copy_strategy()
     data["nodes"][1]["id"] = 7
