@@ -459,6 +459,20 @@ def test_a_strategy_that_drops_the_start_of_an_initial_input_is_caught(tmp_path)
     assert f"{bit}=1" in verdict.problem
 
 
+def test_a_file_written_for_another_text_of_the_spec_is_noted(tmp_path, run_cli):
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(GRID.read_text())
+    strategy = tmp_path / "s.json"
+    code, _, err = run_cli("synth", "-q", "--format", "bdd", str(spec), "-o", str(strategy))
+    assert code == 0, err
+    code, out, err = run_cli("verify", str(spec), str(strategy))
+    assert code == 0 and "sha256" not in err, err
+    spec.write_text(GRID.read_text() + "# edited\n")  # the same game, another text
+    code, out, err = run_cli("verify", str(spec), str(strategy))
+    assert (code, out) == (0, "ok\n") and "the strategy is correct" in err, (out, err)
+    assert "note: the file was written for a spec with another text (sha256 differs)" in err
+
+
 def aag_lines(spec) -> list[str]:
     result = synthesize_symbolic(spec, circuit=True, jobs=1)
     buffer = io.BytesIO()
