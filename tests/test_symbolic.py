@@ -459,11 +459,13 @@ def test_a_strategy_that_drops_the_start_of_an_initial_input_is_caught(tmp_path)
     assert f"{bit}=1" in verdict.problem
 
 
-def test_a_file_written_for_another_text_of_the_spec_is_noted(tmp_path, run_cli):
+@pytest.mark.parametrize("name", ["s.json", "s.aag", "s.aig"])
+def test_a_file_written_for_another_text_of_the_spec_is_noted(tmp_path, run_cli, name):
     spec = tmp_path / "grid.yaml"
     spec.write_text(GRID.read_text())
-    strategy = tmp_path / "s.json"
-    code, _, err = run_cli("synth", "-q", "--format", "bdd", str(spec), "-o", str(strategy))
+    strategy = tmp_path / name
+    form = ["--format", "bdd"] if name.endswith(".json") else []
+    code, _, err = run_cli("synth", "-q", *form, str(spec), "-o", str(strategy))
     assert code == 0, err
     code, out, err = run_cli("verify", str(spec), str(strategy))
     assert code == 0 and "sha256" not in err, err

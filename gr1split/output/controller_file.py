@@ -168,12 +168,7 @@ def _file_controller(data, spec: Spec, backend, where: Location, read_nodes) -> 
     roots = data.get("roots")
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
-    notes = []
-    digest = head.get("spec", {}).get("sha256")
-    from gr1split.output.symbolic import spec_digest
-
-    if digest != spec_digest(spec.text):
-        notes.append("the file was written for a spec with another text (sha256 differs)")
+    notes = _spec_text_notes(str(head.get("spec", {}).get("sha256")), spec)
     strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
     return Controller(game, list(bits), initial, strategy & update, False,
                       [("memory", list(bits))] if bits else [], notes, memory=list(bits))
@@ -398,7 +393,26 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     memory = []
     while f"memory@{len(memory)}" in memory_of:  # the latches memory@0, memory@1, ..
         memory.append(memory_of[f"memory@{len(memory)}"])
-    return Controller(game, latches, initial, step, True, shown, copies=copies, memory=memory)
+    return Controller(game, latches, initial, step, True, shown, _spec_text_notes(
+        _written_digest(circuit.comments), spec), copies=copies, memory=memory)
+
+
+def _written_digest(comments: list[str]) -> str | None:
+    """The spec's sha256 that a circuit gr1split wrote names in its comments, if any."""
+    for line in comments:
+        found = re.fullmatch(r"spec .* sha256 ([0-9a-f]{64})", line)
+        if found:
+            return found.group(1)
+    return None
+
+
+def _spec_text_notes(digest: str | None, spec: Spec) -> list[str]:
+    """A note when a file names the sha256 of another text of the spec (None: it names none)."""
+    from gr1split.output.symbolic import spec_digest
+
+    if digest is None or digest == spec_digest(spec.text):
+        return []
+    return ["the file was written for a spec with another text (sha256 differs)"]
 
 
 def _resolve(var: int, gates: dict, value: dict, bdd) -> None:
