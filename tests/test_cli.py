@@ -225,3 +225,25 @@ def test_verify_leaves_no_bdd_for_the_collector_to_free_in_the_wrong_order(run_c
         codes.append(run_cli("verify", str(SPECS / "grid_5x5_n2.yaml"), str(strategy))[0])
         gc.collect()
     assert codes == [0, 1, 2] and unraisable == []
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["check", "--max-memory", "1K"], "the memory limit must be at least 16M"),
+    (["check", "--max-memory", "lots"], "'lots' is not a size such as 512M or 4G"),
+], ids=["too small", "not a size"])
+def test_a_bad_memory_limit_is_a_usage_error(run_cli, args, message):
+    code, out, err = run_cli(*args, str(SPECS / "grid_5x5_n2.yaml"))
+    assert (code, out) == (2, "") and message in err, err
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["check", "--explain"], "--explain takes one spec, not a batch"),
+    (["synth", "--format", "bdd", "-o"], "a batch writes explicit strategies, not --format bdd"),
+], ids=["explain", "symbolic synth"])
+def test_what_a_batch_cannot_do_is_a_usage_error(run_cli, tmp_path, args, message):
+    out_folder = tmp_path / "out"
+    if args[-1] == "-o":
+        args = [*args, str(out_folder)]
+    code, out, err = run_cli(*args, str(SPECS))
+    assert (code, out) == (2, "") and message in err, err
+    assert not out_folder.exists()
