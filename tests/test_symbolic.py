@@ -603,6 +603,25 @@ def test_readme_example_loads_and_steps(tmp_path, monkeypatch):
     namespace.clear()  # the example's function holds the namespace: free dd's nodes now
 
 
+@pytest.mark.parametrize(("key", "value", "words"), [
+    ("memory", 5, "the memory encoding of the header is not values N with bits"),
+    ("memory", {"values": "two"}, "the memory encoding of the header is not values N with bits"),
+    ("spec", "grid.yaml", None),  # names no digest: noted, still checked
+], ids=["memory not an object", "memory values not a number", "spec not an object"])
+def test_a_malformed_header_is_an_input_error(tmp_path, run_cli, key, value, words):
+    path = tmp_path / "s.json"
+    run_cli("synth", "-q", "--jobs", "1", "--format", "bdd", str(GRID), "-o", str(path))
+    data = json.loads(path.read_text())
+    data["gr1split"][key] = value
+    path.write_text(json.dumps(data))
+    code, out, err = run_cli("verify", str(GRID), str(path))
+    assert "Traceback" not in err and "internal error" not in err, err
+    if words is None:
+        assert code == 0 and "sha256 differs" in err, err
+    else:
+        assert (code, out) == (2, "") and f"{path}:1:1: error: {words}" in err, err
+
+
 def test_verify_rejects_a_file_for_another_spec(tmp_path, run_cli):
     for name, more in (("s.json", ["--format", "bdd"]), ("c.aag", [])):
         run_cli("synth", "-q", "--jobs", "1", str(GRID), "-o", str(tmp_path / name), *more)

@@ -148,8 +148,9 @@ def _file_controller(data, spec: Spec, backend, where: Location, read_nodes) -> 
         }
         _expect(head.get(owner) == declared,
                 f"the file's {owner} (domains and bits) differ from the spec's", where)
-    memory = head.get("memory", {})
-    count, bits = memory.get("values"), memory.get("bits")
+    memory = head.get("memory")
+    count, bits = (memory.get("values"), memory.get("bits")) if isinstance(memory, dict) else (
+        None, None)
     _expect(isinstance(count, int) and count >= 1 and bits == [
         f"@memory@{i}" for i in range((count - 1).bit_length())
     ], "the memory encoding of the header is not values N with bits @memory@0..", where)
@@ -168,7 +169,9 @@ def _file_controller(data, spec: Spec, backend, where: Location, read_nodes) -> 
     roots = data.get("roots")
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
-    notes = _spec_text_notes(str(head.get("spec", {}).get("sha256")), spec)
+    written_for = head.get("spec")
+    notes = _spec_text_notes(
+        str(written_for.get("sha256") if isinstance(written_for, dict) else None), spec)
     strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
     return Controller(game, list(bits), initial, strategy & update, False,
                       [("memory", list(bits))] if bits else [], notes, memory=list(bits))
