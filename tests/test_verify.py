@@ -695,22 +695,24 @@ def test_schema_integer_given_as_a_bool(tmp_path):
     schema_error(tmp_path, spec, data, "n = true", "integer")
 
 
+def _holder(data: dict, path: tuple):
+    """The object that holds the member at ``path`` (keys and indices) of a document."""
+    for key in path[:-1]:
+        data = data[key]
+    return data
+
+
 def _set(path: tuple, value):
-    """A change to a strategy document: the value at ``path`` (keys and indices)."""
+    """A change to a strategy document: the value at ``path``."""
     def change(data: dict) -> None:
-        place = data
-        for key in path[:-1]:
-            place = place[key]
-        place[path[-1]] = value
+        _holder(data, path)[path[-1]] = value
     return change
 
 
 def _dropped(path: tuple):
+    """A change to a strategy document: the member at ``path`` removed."""
     def change(data: dict) -> None:
-        place = data
-        for key in path[:-1]:
-            place = place[key]
-        del place[path[-1]]
+        del _holder(data, path)[path[-1]]
     return change
 
 

@@ -170,8 +170,8 @@ def _file_controller(data, spec: Spec, backend, where: Location, read_nodes) -> 
     _expect(isinstance(roots, dict) and {"strategy", "memory_update", "initial"} <= set(roots),
             "roots must name strategy, memory_update and initial", where)
     written_for = head.get("spec")
-    notes = _spec_text_notes(
-        str(written_for.get("sha256") if isinstance(written_for, dict) else None), spec)
+    notes = _spec_text_notes(written_for.get("sha256") if isinstance(written_for, dict) else None,
+                             spec)
     strategy, update, initial = (edge(roots[k]) for k in ("strategy", "memory_update", "initial"))
     return Controller(game, list(bits), initial, strategy & update, False,
                       [("memory", list(bits))] if bits else [], notes, memory=list(bits))
@@ -396,8 +396,10 @@ def _circuit_controller(raw: bytes, spec: Spec, backend, where: Location) -> Con
     memory = []
     while f"memory@{len(memory)}" in memory_of:  # the latches memory@0, memory@1, ..
         memory.append(memory_of[f"memory@{len(memory)}"])
-    return Controller(game, latches, initial, step, True, shown, _spec_text_notes(
-        _written_digest(circuit.comments), spec), copies=copies, memory=memory)
+    digest = _written_digest(circuit.comments)  # None: not a circuit of gr1split's
+    notes = [] if digest is None else _spec_text_notes(digest, spec)
+    return Controller(game, latches, initial, step, True, shown, notes, copies=copies,
+                      memory=memory)
 
 
 def _written_digest(comments: list[str]) -> str | None:
@@ -409,11 +411,11 @@ def _written_digest(comments: list[str]) -> str | None:
     return None
 
 
-def _spec_text_notes(digest: str | None, spec: Spec) -> list[str]:
-    """A note when a file names the sha256 of another text of the spec (None: it names none)."""
+def _spec_text_notes(digest, spec: Spec) -> list[str]:
+    """A note unless ``digest``, the sha256 a file was written for, is that of the spec's text."""
     from gr1split.output.symbolic import spec_digest
 
-    if digest is None or digest == spec_digest(spec.text):
+    if digest == spec_digest(spec.text):
         return []
     return ["the file was written for a spec with another text (sha256 differs)"]
 

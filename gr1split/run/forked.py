@@ -214,8 +214,9 @@ def answer_in_worker(board: Board, slot: int, folder: str, what: str, work):
         return hand_back(answer, folder)
     except Exception as exc:
         reason = describe_failure(exc)
-        if len(reason.encode()) > REASON_BYTES:
-            reason = reason.encode()[:REASON_BYTES].decode(errors="ignore") + " [...]"
+        encoded = reason.encode()
+        if len(encoded) > REASON_BYTES:
+            reason = encoded[:REASON_BYTES].decode(errors="ignore") + " [...]"
         raise failing(GameFailed(f"{what} failed in a worker: {reason}")) from None
     finally:
         board.finish(slot)
